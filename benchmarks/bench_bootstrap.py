@@ -187,7 +187,7 @@ def hidden(seeds, replicas) -> None:
     from impact.points import face_grid
     from impact.uncertainty import predict_replicas
     from modalid.data import ModalModel, StringBed
-    from modalid.model.campaign import run_campaign
+    from modalid.pipeline.campaign import run_campaign
 
     gen.PROPERTIES["hidden"] = gen.PROPERTIES["tsl"].replace('name = "TSL"', 'name = "HIDDEN"')
     props = tomllib.loads(gen.PROPERTIES["hidden"])

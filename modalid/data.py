@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
 
 from modalid.errors import ValidationError
+from modalid.inputs import sha256_of
 from modalid.laws import DAMPINGS, LAWS
 
 # --------------------------------------------------------------------------- helpers
@@ -567,6 +569,11 @@ class Source:
     role: str
     path: str
     sha256: str
+
+    @classmethod
+    def of(cls, role: str, path) -> "Source":
+        """The record of the file at ``path`` in ``role`` (hashing the file)."""
+        return cls(role=role, path=os.fspath(path), sha256=sha256_of(path))
 
 
 @dataclass(frozen=True, eq=False)

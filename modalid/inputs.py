@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import errno
+import hashlib
 import os
 import stat
 from dataclasses import dataclass, field
@@ -146,3 +147,12 @@ def input_file(path, what: str = "file", folder_ok: bool = False) -> Path:
         raise InputError("permission denied (not readable)", file=p)
     current().note_input(p, st)
     return p
+
+
+def sha256_of(path) -> str:
+    """SHA-256 hex digest of a file (read in 1 MiB chunks)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()

@@ -146,7 +146,7 @@ def inspect_toml(path) -> list[str]:
     data = load_toml(path)
     if "frf" in data or "fit" in data or "stringbed" in data:
         if Path(path).name == "campaign.toml":
-            from modalid.model.campaign import read_campaign
+            from modalid.pipeline.campaign import read_campaign
             read_campaign(Path(path).parent)          # every field checked
         return [f"{path}: campaign of racket {data.get('name', '(named in its properties)')}"] + \
                [f"  {k}: {v}" for k, v in sorted(data.items()) if not isinstance(v, dict)] + \

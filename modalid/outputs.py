@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import hashlib
 import json
 import os
 import re
@@ -52,7 +51,7 @@ import time
 from pathlib import Path
 
 from modalid.errors import ToolkitError
-from modalid.inputs import absolute, current, kind_of
+from modalid.inputs import absolute, current, kind_of, sha256_of
 
 TMP_TAG = "modalid-tmp"
 REGISTER_LIMIT = 5000            # files remembered; the oldest are forgotten beyond
@@ -85,13 +84,6 @@ def _name_max(folder: Path) -> int:
     except (OSError, ValueError, AttributeError):
         return 255
 
-
-def _sha256(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _pid_alive(pid: int) -> bool:
@@ -203,7 +195,7 @@ class _Register:
         except OSError:
             return
         self.data["files"][str(path)] = {"dev": st.st_dev, "ino": st.st_ino, "size": st.st_size,
-                                         "sha256": _sha256(path), "t": time.time()}
+                                         "sha256": sha256_of(path), "t": time.time()}
         self.changed = True
 
     def wrote(self, path: Path, st) -> bool:
@@ -212,7 +204,7 @@ class _Register:
         if not e or e.get("size") != st.st_size or e.get("dev") != st.st_dev or e.get("ino") != st.st_ino:
             return False
         try:
-            return e.get("sha256") == _sha256(path)
+            return e.get("sha256") == sha256_of(path)
         except OSError:
             return False
 

@@ -1,6 +1,6 @@
 """End to end on the sample lab campaigns: `modalid campaign` recovers the truth.
 
-Every sample racket goes through :func:`modalid.model.campaign.run_campaign` (hammer
+Every sample racket goes through :func:`modalid.pipeline.campaign.run_campaign` (hammer
 records -> hit checks -> FRFs -> pLSCF/LSFD modes; COR + static tests -> string
 bed; + properties), about 1-3 s a racket.  Stated tolerances: identified
 frequencies within 1 % of the seed's Table 2 (and of the truth), damping within
@@ -26,7 +26,7 @@ TABLE1_REDUCED_MASS_KG = {"is10": 0.179, "tsl": 0.152, "eos120a": 0.206}
 
 @pytest.fixture(scope="module")
 def results():
-    from modalid.model.campaign import run_campaign
+    from modalid.pipeline.campaign import run_campaign
     return {r: run_campaign(SAMPLE / r, progress=False) for r in RACKETS}
 
 
@@ -94,7 +94,7 @@ def test_centre_reduced_mass_within_3_percent_of_table1(results, racket):
 
 
 def test_provenance_names_every_source(results):
-    from modalid.model.file import sha256_of
+    from modalid.inputs import sha256_of
     res = results["is10"]
     roles = {s.role: s for s in res.model.provenance.sources}
     assert set(roles) == {"campaign", "properties", "points", "hammer_test", "cor_tests", "static_tests"}

@@ -348,7 +348,7 @@ def test_rebound_converges_with_time_step_and_never_creates_energy(truths):
 
 @pytest.mark.parametrize("folder", RACKETS)
 def test_committed_files_are_consistent(truths, folder):
-    from modalid.model.campaign import read_campaign
+    from modalid.pipeline.campaign import read_campaign
     from modalid.io.points import read_points
     from modalid.model.properties import properties_from_mapping
 

@@ -39,7 +39,8 @@ def run(args):
 
     from impact.whatif import apply_edits
     from modalid.errors import InputError
-    from modalid.model.file import read_model, sha256_of, write_model
+    from modalid.inputs import sha256_of
+    from modalid.model.file import read_model, write_model
 
     out = Path(args.output)
     if out.suffix.lower() not in (".h5", ".hdf5"):

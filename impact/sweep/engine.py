@@ -256,7 +256,7 @@ def run_sweep(spec, output, *, scheduler=None, workers=None, client=None, progre
 
     from impact.racket import load_racket
     from impact.sweep.store import ChunkStore
-    from modalid.model.file import sha256_of
+    from modalid.inputs import sha256_of
 
     require_sweep_dependencies()
     base = load_racket(spec.racket)

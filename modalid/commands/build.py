@@ -13,7 +13,7 @@ def configure(p):
 
 
 def run(args):
-    from modalid.model.build import build_model
+    from modalid.pipeline.build import build_model
     from modalid.model.file import write_model
     model = build_model(args.properties, modes=args.modes, stringbed=args.stringbed)
     write_model(args.output, model)

@@ -5,7 +5,7 @@
 ``--bootstrap N`` overrides campaign.toml's ``[bootstrap] replicas`` (0: none).
 
 DIR/campaign.toml names the lab files (properties, points, hammer-test records,
-COR and static tests) and the settings of each stage (see :mod:`modalid.model.campaign`).
+COR and static tests) and the settings of each stage (see :mod:`modalid.pipeline.campaign`).
 Prints each stage as it starts, then what was used and what was rejected; the
 model file's provenance lists every source file with its SHA-256.
 """
@@ -21,7 +21,7 @@ def configure(p):
 
 
 def run(args):
-    from modalid.model.campaign import run_campaign
+    from modalid.pipeline.campaign import run_campaign
     from modalid.model.file import write_model
 
     echo = None if args.quiet else (lambda line: print(line, flush=True))

@@ -139,9 +139,9 @@ def load_frf_set(path, points=None):
 
 
 def run(args):
-    from modalid.data import Provenance, RacketModel
+    from modalid.data import Provenance, RacketModel, Source
     from modalid.identify.pipeline import identify
-    from modalid.model.file import source, write_model
+    from modalid.model.file import write_model
     from modalid.identify.stabilization import AutoRule, Tolerances
 
     modes = _parse_modes(",".join(args.modes or ["auto"]))
@@ -170,7 +170,7 @@ def run(args):
         if isinstance(exc, ToolkitError):
             raise exc.at(file=args.frf) from None
         raise
-    sources = [source("frf", args.frf)] + ([source("points", args.points)] if args.points else [])
+    sources = [Source.of("frf", args.frf)] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if args.bootstrap is not None:
         from modalid.identify.bootstrap import bootstrap_modes

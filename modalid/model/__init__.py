@@ -1,1 +1,1 @@
-"""Racket model: physical properties, the racket model file, build, campaign and show."""
+"""Racket model: the model file's schema (file, replicas), its checks, physical properties and show."""

@@ -36,9 +36,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import getpass
-import hashlib
 import json
-import os
 from pathlib import Path
 
 import h5py
@@ -61,20 +59,6 @@ OLDEST_SCHEMA_VERSION = 1
 DYNAMIC_PREFIX = "dynamic_"
 GROUPS = ("properties", "modal", "stringbed", "ball", "provenance")
 _TEXT = h5py.string_dtype("utf-8")
-
-
-def sha256_of(path) -> str:
-    """SHA-256 hex digest of a file."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def source(role: str, path) -> Source:
-    """A :class:`Source` record for ``path`` (hashing the file)."""
-    return Source(role=role, path=os.fspath(path), sha256=sha256_of(path))
 
 
 def now_utc() -> str:

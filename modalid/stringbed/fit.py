@@ -671,33 +671,3 @@ def _stringbed(chosen: LawFit, efit: EbgFit, ball: LawFit | None, m, cor, static
                          source=f"{what}; law from the {source} fit", tests=tests)
     except ValidationError as exc:
         raise FitError(f"the fitted string bed is not physical: {exc.message}", file=cor.path) from None
-
-
-def stringbed_model(fit: StringBedFit, name: str, cor_path, static_path=None, ball_diameter_m: float | None = None):
-    """A partial :class:`modalid.data.RacketModel` (/stringbed, /ball, /provenance) of a fit.
-
-    Parameters
-    ----------
-    fit : StringBedFit
-    name : str
-        Model name.
-    cor_path, static_path : path-like
-        The lab files (hashed into the provenance).
-    ball_diameter_m : float, optional
-        Ball diameter [m] (default: :class:`modalid.data.Ball`'s 0.067 m).
-
-    Returns
-    -------
-    RacketModel
-        Ball of ``fit.stringbed.ball_mass_kg``; provenance with the sources'
-        SHA-256, the fit settings and :meth:`StringBedFit.fit_quality`.
-    """
-    from modalid import __version__
-    from modalid.data import Ball, Provenance, RacketModel
-    from modalid.model.file import source
-    sources = [source("cor_tests", cor_path)] + ([source("static_tests", static_path)] if static_path else [])
-    ball = Ball(mass_kg=fit.stringbed.ball_mass_kg) if ball_diameter_m is None else \
-        Ball(mass_kg=fit.stringbed.ball_mass_kg, diameter_m=ball_diameter_m)
-    return RacketModel(name=name, stringbed=fit.stringbed, ball=ball,
-                       provenance=Provenance(sources=tuple(sources), settings=dict(fit.settings),
-                                             package_version=__version__, fit_quality=fit.fit_quality()))

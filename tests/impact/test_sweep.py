@@ -136,7 +136,7 @@ def test_a_rerun_resumes_the_chunks_left(folder, cluster, tmp_path):
     from impact.sweep.engine import compute_rows, fingerprint, plan_of, run_sweep
     from impact.sweep.spec import read_spec
     from impact.sweep.store import ChunkStore
-    from modalid.model.file import sha256_of
+    from modalid.inputs import sha256_of
 
     spec = read_spec(_spec(folder, "resume.toml", chunk=10))
     full = tmp_path / "full.parquet"

@@ -12,7 +12,7 @@ from modalid.cli import main
 from modalid.errors import SchemaError
 from modalid.frf.file import write_frf_set
 from modalid.io.table import write_table
-from modalid.model.campaign import read_campaign, run_campaign
+from modalid.pipeline.campaign import read_campaign, run_campaign
 from modalid.model.file import read_model, write_model
 from modalid.stringbed.core import synthesize_cor_tests, synthesize_static_tests
 

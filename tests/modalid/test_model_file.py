@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from modalid.model import file as model_file
-from modalid.data import RacketModel, same
+from modalid.data import RacketModel, Source, same
 from modalid.errors import SchemaError
-from modalid.model.file import read_model, source, write_model
+from modalid.model.file import read_model, write_model
 
 from model_examples import full_model, full_model_v2, is10_properties  # noqa: E402  (tests/modalid on sys.path below)
 
@@ -150,5 +150,5 @@ def test_crash_in_the_middle_of_a_write_keeps_previous_file(tmp_path, monkeypatc
 def test_provenance_sha256_of_sources(tmp_path):
     src = tmp_path / "props.toml"
     src.write_text("x = 1\n")
-    s = source("properties", src)
+    s = Source.of("properties", src)
     assert s.sha256 == hashlib.sha256(b"x = 1\n").hexdigest()

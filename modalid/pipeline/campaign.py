@@ -365,11 +365,10 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     import warnings as _warnings
 
     from modalid import __version__
-    from modalid.data import Ball, Provenance, RacketModel
+    from modalid.data import Ball, Provenance, RacketModel, Source
     from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
     from modalid.frf.file import FrfSet
     from modalid.identify.pipeline import DEFAULT_MAX_ORDER, identify
-    from modalid.model.file import source
     from modalid.model.properties import read_properties
     from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
 
@@ -432,13 +431,13 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
                 raise _stage(exc, cfg.records, cfg.file) from None
         say(f"[4/4] build: {cfg.properties}")
         caught = [str(w.message) for w in wlist]
-    sources = [source("campaign", cfg.file), source("properties", cfg.properties)]
+    sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
     if cfg.points:
-        sources.append(source("points", cfg.points))
-    sources.append(source("hammer_test", cfg.records))
-    sources.append(source("cor_tests", cfg.cor_tests))
+        sources.append(Source.of("points", cfg.points))
+    sources.append(Source.of("hammer_test", cfg.records))
+    sources.append(Source.of("cor_tests", cfg.cor_tests))
     if cfg.static_tests:
-        sources.append(source("static_tests", cfg.static_tests))
+        sources.append(Source.of("static_tests", cfg.static_tests))
     settings = cfg.settings()
     settings["fit"] = dict(ident.settings)
     settings["stringbed"] = dict(sb.settings)
