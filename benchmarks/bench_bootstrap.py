@@ -95,7 +95,7 @@ def coverage(trials: int, hits: int, replicas: int) -> None:
     from impact.uncertainty import predict_replicas
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
-    from modalid.replicas import percentile_interval
+    from modalid.data.replicas import percentile_interval
     from modalid.stringbed.bootstrap import bootstrap_stringbed
     from modalid.stringbed.core import synthesize_cor_tests
     from modalid.stringbed.fit import CorTests, identify_stringbed

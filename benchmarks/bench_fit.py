@@ -76,7 +76,7 @@ def beam_truth():
 
 def make_data(path, seed=7):
     """The beam set (module docstring) as .npz: f, H (n_points, n_freq), fn, zeta, x, y, j, band."""
-    from modalid.identify.synth import synthesize_real
+    from modalid.synth import synthesize_real
     fn, zeta, phi, x, mass = beam_truth()
     f = np.arange(1, int(F_MAX / DF) + 1) * DF
     j = 0                                                  # hammer point (the free end: no mode has a node there)
@@ -113,7 +113,7 @@ def child(which, data, order, out):
             m.get_constants(whose_poles="own")
             fn, zeta = np.asarray(m.nat_freq, float), np.asarray(m.nat_xi, float)
     else:
-        from modalid.frf.file import FrfSet
+        from modalid.data import FrfSet
         from modalid.identify.pipeline import identify
         ids = [str(i + 1) for i in range(H.shape[0])]
         xy = np.c_[d["x"], d["y"]]

@@ -11,7 +11,7 @@ V_B, Tc and E1 of one replica belong together -- vectorised over replicas x
 points (no Python loop over either; the mode shapes of all replicas are
 interpolated over the face in one thin-plate-spline solve, which is linear in
 the shapes), and the percentile interval of every column is taken over the
-replicas (:func:`modalid.replicas.percentile_interval`).  The time-domain method
+replicas (:func:`modalid.data.replicas.percentile_interval`).  The time-domain method
 is evaluated replica by replica (its integration is per point anyway).
 
 What the intervals cover -- and what they do not (model-form bias, systematic
@@ -38,7 +38,7 @@ from impact.result import COLUMNS
 from modalid.errors import InputError
 from modalid.laws import LAWS
 from modalid.laws import contact_stiffness as _laws_contact_stiffness
-from modalid.replicas import check_confidence, percentile_interval
+from modalid.data.replicas import check_confidence, percentile_interval
 
 #: columns that carry an interval (those the replicas move); the issue's five first
 INTERVAL_COLUMNS = ("cor", "rebound_power", "ball_exit_speed_m_per_s", "contact_time_s", "vibration_energy_j",

@@ -24,7 +24,7 @@ import numpy as np
 
 from impact.uncertainty import DEFAULT_CONFIDENCE, has_replicas, predict_replicas
 from modalid.errors import InputError
-from modalid.replicas import check_confidence, percentile_interval
+from modalid.data.replicas import check_confidence, percentile_interval
 
 
 # --------------------------------------------------------------------------- maps

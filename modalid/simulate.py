@@ -25,8 +25,7 @@ from modalid.data import ModalModel
 from modalid.data import RigidBody  # noqa: F401  (re-exported: simulate takes one)
 from modalid.errors import ValidationError
 from modalid.io.records import RESPONSE_KINDS, Hit
-
-FRF_KINDS = ("receptance", "mobility", "accelerance")
+from modalid.synth import FRF_KINDS, KIND_POWER
 
 
 def rigid_body_accelerance(rigid: RigidBody | None, xy_out, xy_in) -> np.ndarray:
@@ -117,7 +116,7 @@ def exact_frf(modal: ModalModel, rigid: RigidBody | None, output_point_id: Seque
     lam = -zk * wk + 1j * wd
     res = 1.0 / (2j * wd)
     sig = 1.0 / exp_window_tau_s if exp_window_tau_s > 0 else 0.0
-    power = FRF_KINDS.index(kind)
+    power = KIND_POWER[kind]
     iw = 1j * w[:, None]
     num = res * lam ** power
     g = num / (iw - (lam - sig)) + np.conj(num) / (iw - (np.conj(lam) - sig))       # (f, k)

@@ -172,7 +172,7 @@ def run(args):
     summary = [dict(r) for r in comp.summary]
     if args.confidence is not None:
         from impact.uncertainty_views import compare_uncertainty
-        from modalid.replicas import check_confidence
+        from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         unc_rows, with_reps = compare_uncertainty(comp, args.confidence, step_m=args.grid_step_m)
         extra = ("difference_lo", "difference_hi", "ratio_lo", "ratio_hi", "exceeds_uncertainty")

@@ -91,7 +91,7 @@ def run(args):
     model = load_racket(args.racket)
     if args.confidence is not None:
         from impact.uncertainty import require_replicas
-        from modalid.replicas import check_confidence
+        from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
     fmap = face_map(model, args.quantity, cond, threshold=args.threshold, threshold_fraction=args.threshold_fraction,

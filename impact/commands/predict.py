@@ -99,7 +99,7 @@ def run(args):
     rp = None
     if args.confidence is not None:
         from impact.uncertainty import require_replicas
-        from modalid.replicas import check_confidence
+        from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
     xy = points_from_args(args, model.properties)

@@ -148,7 +148,7 @@ def run(args):
     model = load_racket(args.racket)
     if args.confidence is not None:
         from impact.uncertainty import require_replicas
-        from modalid.replicas import check_confidence
+        from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
     tests = read_rebound_tests(args.rebound_tests, model.properties)

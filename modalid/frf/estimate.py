@@ -28,13 +28,13 @@ from typing import Sequence
 import numpy as np
 
 from modalid.errors import InputError, ValidationError
-from modalid.frf.file import FRF_KINDS, FrfSet, HitLog, HitSpectra
+from modalid.data import FrfSet, HitLog, HitSpectra
+from modalid.synth import convert_frf
 from modalid.frf.hits import CheckSettings, check_hits, find_pulse
 from modalid.io.records import FRF_KIND_OF_RESPONSE, Hit
 from modalid.frf.windows import exponential_window, force_window, validate_window_settings
 
 ESTIMATORS = ("H1", "H2", "Hv")
-_POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
 
 
 # --------------------------------------------------------------------------- pure estimators
@@ -67,27 +67,6 @@ def estimate(g_ff, g_xx, g_xf, estimator: str = "H1"):
             raise ValidationError(f"must be one of {ESTIMATORS}, got {estimator!r}", place="argument 'estimator'")
         coh = np.abs(g_xf) ** 2 / (g_ff * g_xx)
     return h, np.clip(np.nan_to_num(coh, nan=0.0), 0.0, 1.0)
-
-
-def convert_frf(frf, frequency_hz, from_kind: str, to_kind: str):
-    """Convert between receptance [m/N], mobility [m/s/N] and accelerance [m/s^2/N].
-
-    H_to = H_from (i w)^(p_to - p_from), p = 0, 1, 2 for receptance, mobility,
-    accelerance (e^{+i w t}: d/dt -> i w).  The first axis of ``frf`` is frequency.
-
-    Raises
-    ------
-    ValidationError  unknown kind, or f = 0 where a division by i w is needed.
-    """
-    for k in (from_kind, to_kind):
-        if k not in _POWER:
-            raise ValidationError(f"FRF kind must be one of {FRF_KINDS}, got {k!r}", place="argument 'kind'")
-    p = _POWER[to_kind] - _POWER[from_kind]
-    iw = 2j * np.pi * np.asarray(frequency_hz, float)
-    if p < 0 and np.any(iw == 0):
-        raise ValidationError(f"cannot convert {from_kind} to {to_kind} at 0 Hz", place="field 'frequency_hz'")
-    frf = np.asarray(frf, complex)
-    return frf * (iw ** p).reshape((-1,) + (1,) * (frf.ndim - 1))
 
 
 def convert_frf_set(s: FrfSet, to_kind: str) -> FrfSet:

@@ -45,7 +45,7 @@ from typing import Sequence
 
 import numpy as np
 
-from modalid.frf.file import HitLog
+from modalid.data import HitLog
 from modalid.io.records import Hit
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.frf.file import FRF_UNITS, FrfSet
+from modalid.data import FRF_UNITS, FrfSet
 
 
 def plot_frf(s: FrfSet, output_index: int = 0, input_index: int = 0, ax=None):

@@ -74,8 +74,8 @@ from modalid.identify.poles import band_lines
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import real_shapes, remove_window_damping
 from modalid.identify.resample import replica_frfs, resample_weights, strata  # noqa: F401  (re-exported)
-from modalid.identify.synth import modal_from_poles
-from modalid.replicas import ModalReplicas, percentile_interval, replica_seed
+from modalid.synth import modal_from_poles
+from modalid.data.replicas import ModalReplicas, percentile_interval, replica_seed
 
 #: complex values (replicas x lines x FRFs) refined together in one batch (memory ~ 40 x this x 8 bytes)
 BATCH_VALUES = 400_000

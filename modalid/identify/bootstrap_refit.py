@@ -14,7 +14,7 @@ from modalid.errors import FitError, PhysicsWarning
 from modalid.identify.metrics import mac as mac_matrix
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import real_shapes, remove_window_damping
-from modalid.identify.synth import kind_factor, modal_from_poles
+from modalid.synth import kind_factor, modal_from_poles
 
 #: largest |f - f0| / f0 + (1 - MAC) at which a replica's mode is the nominal mode
 MATCH_DISTANCE = 0.1

@@ -66,7 +66,7 @@ from typing import Any
 import numpy as np
 
 from modalid.identify.metrics import mpc
-from modalid.identify.synth import modal_from_poles, synthesize_poles
+from modalid.synth import modal_from_poles, synthesize_poles
 
 
 @dataclass(frozen=True, eq=False)

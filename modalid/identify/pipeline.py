@@ -43,7 +43,7 @@ import numpy as np
 
 from modalid.data import ModalModel
 from modalid.errors import FitError
-from modalid.frf.file import FrfSet
+from modalid.data import FrfSet
 from modalid.identify.evidence import Evidence, cut_by_edge, fit_band, mode_evidence
 from modalid.identify.metrics import fit_error, mpc
 from modalid.identify.poles import PoleSet, band_lines, estimate_poles
@@ -51,7 +51,7 @@ from modalid.identify.refine import refine_poles
 from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
 from modalid.identify.stabilization import AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual, stabilize
-from modalid.identify.synth import kind_factor, modal_from_poles
+from modalid.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
 DEFAULT_MAX_ORDER = 100

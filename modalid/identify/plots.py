@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modalid.frf.file import FRF_UNITS
+from modalid.data import FRF_UNITS
 
 #: FRFs drawn on one page of ``frf_fit*.png`` (each with magnitude and phase)
 FRF_FIT_PER_PAGE = 12

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from modalid.identify.residues import _basis
-from modalid.identify.synth import kind_factor
+from modalid.synth import kind_factor
 
 
 def _solve(Ab, Yb):

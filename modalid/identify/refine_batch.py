@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from modalid.identify.synth import kind_factor
+from modalid.synth import kind_factor
 
 MAX_ITER = 60
 STEP_RTOL = 1e-9

@@ -42,7 +42,7 @@ import numpy as np
 from modalid.errors import FitError
 from modalid.identify.metrics import fit_error
 from modalid.identify.scaling import RealModes, modal_residues, real_shapes  # noqa: F401  (re-exported)
-from modalid.identify.synth import kind_factor
+from modalid.synth import kind_factor
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from modalid.data import REGIONS, _array, _strings
+from modalid.data import REGIONS
+from modalid.data.fields import frozen_array, frozen_strings
 from modalid.errors import InputError, ValidationError
 from modalid.io.table import read_table
 
@@ -37,12 +38,12 @@ class PointTable:
     point_region: Any
 
     def __post_init__(self):
-        ids = _strings(self, "point_id")
+        ids = frozen_strings(self, "point_id")
         if len(set(ids)) != len(ids):
             dup = sorted({p for p in ids if ids.count(p) > 1})
             raise ValidationError(f"point id {dup[0]!r} appears twice", place="field 'point_id'")
-        _array(self, "point_xy_m", (len(ids), 2))
-        reg = _strings(self, "point_region", len(ids))
+        frozen_array(self, "point_xy_m", (len(ids), 2))
+        reg = frozen_strings(self, "point_region", len(ids))
         bad = [r for r in reg if r not in REGIONS]
         if bad:
             raise ValidationError(f"region {bad[0]!r} is not one of {REGIONS}", place="field 'point_region'")

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from modalid.data import _array, _strings
+from modalid.data.fields import frozen_array, frozen_strings
 from modalid.errors import ValidationError
 
 RESPONSE_KINDS = ("acceleration", "velocity", "displacement")
@@ -64,12 +64,12 @@ class Hit:
         if not np.isfinite(fs) or fs <= 0:
             raise ValidationError(f"must be positive, got {self.sample_rate_hz!r}", place="field 'sample_rate_hz'")
         object.__setattr__(self, "sample_rate_hz", fs)
-        f = _array(self, "force_n", (None,))
-        outs = _strings(self, "output_point_id")
+        f = frozen_array(self, "force_n", (None,))
+        outs = frozen_strings(self, "output_point_id")
         resp = np.asarray(self.response, dtype=float)
         if resp.ndim == 1:
             object.__setattr__(self, "response", resp[:, None])
-        _array(self, "response", (f.size, len(outs)))
+        frozen_array(self, "response", (f.size, len(outs)))
         if f.size < 4:
             raise ValidationError(f"has {f.size} samples; at least 4 are needed", place="field 'force_n'")
         if self.response_kind not in RESPONSE_KINDS:

@@ -190,7 +190,7 @@ def write_uff_frf_set(path, frf_set, *, binary: bool = False):
     Parameters
     ----------
     path : str or Path
-    frf_set : modalid.frf.file.FrfSet   its frequencies must be evenly spaced
+    frf_set : modalid.data.FrfSet   its frequencies must be evenly spaced
     binary : bool                        58b or ASCII 58
 
     Notes

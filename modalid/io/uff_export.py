@@ -35,6 +35,7 @@ import numpy as np
 from modalid.errors import InputError, ValidationError
 from modalid.io.uff import FORCE_TYPE, SPEC_OF_RESPONSE, _node, _record58, _units_set, _write_sets
 from modalid.io.records import FRF_KIND_OF_RESPONSE, RESPONSE_UNITS
+from modalid.synth import synthesize_real
 
 SYNTH_ID = "modalid synthesised"     # ID line 2 of a synthesised FRF record (58)
 NODE_DATASETS = (2411, 15)
@@ -121,7 +122,6 @@ def frf_sets(frf_set, frf=None, synthesised: bool = False, coherence: bool = Tru
 
 def synthesised_frfs(modal, frf_set, file=None) -> np.ndarray:
     """The model's FRFs at the FRF set's points and lines, in its kind (no residual terms)."""
-    from modalid.identify.synth import synthesize_real
     index = {p: k for k, p in enumerate(modal.point_id)}
     missing = [p for p in list(frf_set.output_point_id) + list(frf_set.input_point_id) if p not in index]
     if missing:
@@ -155,7 +155,7 @@ def export_uff(path, model, *, frf_set=None, nodes: bool = True, modes: bool = T
     ----------
     path : str or Path                  the UFF file, written atomically
     model : modalid.data.RacketModel    needs a ``/modal`` group for nodes, modes and synthesised FRFs
-    frf_set : modalid.frf.file.FrfSet, optional
+    frf_set : modalid.data.FrfSet, optional
         measured FRFs to write (and to synthesise at)
     nodes, modes, synthesised, coherence : bool
         what to include

@@ -19,6 +19,7 @@ from modalid.io.uff import (FUNC_TYPES, RESPONSE_TYPES, SPEC_TYPES, UffIndex, Un
                             iter_datasets, open_uff, read_nodes, read_units)
 from modalid.io.uff_units import FREQUENCY_UNITS
 from modalid.io.records import FRF_KIND_OF_RESPONSE, RESPONSE_UNITS
+from modalid.data import FrfSet
 
 
 def _frf_factor(d, units: Units, index: UffIndex, i: int):
@@ -191,7 +192,7 @@ def _read_uff_frfs(path, progress=True):
 
 
 def read_uff_frf_set(path, points=None, progress=True):
-    """Read the FRFs of a UFF file into an :class:`~modalid.frf.file.FrfSet`.
+    """Read the FRFs of a UFF file into an :class:`~modalid.data.FrfSet`.
 
     Parameters
     ----------
@@ -209,7 +210,6 @@ def read_uff_frf_set(path, points=None, progress=True):
     ------
     InputError  no FRFs, unknown kind, incomplete matrix, a point without coordinates.
     """
-    from modalid.frf.file import FrfSet
     from modalid.io.points import PointTable, points_from_nodes, read_points
     freq, H, outs, ins, kind, nodes, _, C, direction = _read_uff_frfs(path, progress=progress)
     if points is None:

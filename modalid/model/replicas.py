@@ -23,7 +23,7 @@ import json
 import numpy as np
 
 from modalid.errors import SchemaError, ValidationError
-from modalid.replicas import ModalReplicas, StringBedReplicas
+from modalid.data.replicas import ModalReplicas, StringBedReplicas
 from modalid.units import unit_of
 
 GROUP = "replicas"

@@ -367,7 +367,7 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     from modalid import __version__
     from modalid.data import Ball, Provenance, RacketModel, Source
     from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
-    from modalid.frf.file import FrfSet
+    from modalid.data import FrfSet
     from modalid.identify.pipeline import DEFAULT_MAX_ORDER, identify
     from modalid.model.properties import read_properties
     from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests

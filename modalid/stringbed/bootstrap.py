@@ -5,10 +5,10 @@ string bed is refitted to N resamples of them -- with replacement, stratified
 by kind of test (COR shots with a contact time, COR shots without, static
 ``ball_on_strings`` points, static ``ball`` points), each stratum keeping its
 size -- with the same settings (law, e_BG model, law source, outlier rule) as
-the nominal fit.  Every fitted number of the StringBed (:func:`modalid.replicas.fitted_numbers`:
+the nominal fit.  Every fitted number of the StringBed (:func:`modalid.data.replicas.fitted_numbers`:
 the law's parameters, e_BG's intercept and slope, the ball's own law, and the
 time domain's dynamic law when the fit gives one) is kept per replica in a
-:class:`modalid.replicas.StringBedReplicas`.
+:class:`modalid.data.replicas.StringBedReplicas`.
 
 The refit is any function ``fit(cor, static) -> StringBed`` of test arrays
 (:class:`modalid.stringbed.fit.CorTests`, :class:`modalid.stringbed.fit.StaticTests`);
@@ -47,7 +47,7 @@ from typing import Callable
 import numpy as np
 
 from modalid.errors import FitError, InputError, ToolkitError
-from modalid.replicas import StringBedReplicas, fitted_numbers, replica_seed
+from modalid.data.replicas import StringBedReplicas, fitted_numbers, replica_seed
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,7 +302,7 @@ def _dynamic_draws(dyn, drawn, n, rng) -> tuple:
 
 def format_stringbed_replicas(nominal, boot: StringBedBootstrap, confidence: float = 0.95) -> str:
     """Every fitted number with its percentile interval (printed by ``modalid stringbed --bootstrap``)."""
-    from modalid.replicas import percentile_interval
+    from modalid.data.replicas import percentile_interval
     r = boot.replicas
     lo, hi = percentile_interval(r.values, confidence)
     nums = fitted_numbers(nominal)

@@ -83,7 +83,7 @@ def test_replica_intervals_widen_between_the_points_only():
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from impact_test_models import default_stringbed, is10_properties, modal_from_fields
     from modalid.data import RacketModel
-    from modalid.replicas import ModalReplicas
+    from modalid.data.replicas import ModalReplicas
     props = is10_properties()
     xc = props.head_center_from_butt_m
     fields = [lambda x, y: np.cos(12.0 * (x - xc)) + 0.3, lambda x, y: 8.0 * y * (x - xc + 0.2)]

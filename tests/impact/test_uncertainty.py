@@ -29,7 +29,7 @@ from impact.result import COLUMNS  # noqa: E402
 from impact.uncertainty import INTERVAL_COLUMNS, predict_replicas, replica_inputs  # noqa: E402
 from modalid.errors import InputError  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
-from modalid.replicas import ModalReplicas, StringBedReplicas, percentile_interval  # noqa: E402
+from modalid.data.replicas import ModalReplicas, StringBedReplicas, percentile_interval  # noqa: E402
 
 R = 24
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from modalid.data import Ball, ModalModel, RacketModel, StringBed
 from modalid.frf.estimate import frf_set_from_hits
-from modalid.frf.file import HitLog
-from modalid.identify.synth import poles_from_modal
+from modalid.data import HitLog
+from modalid.synth import poles_from_modal
 from modalid.io.points import PointTable
 from modalid.simulate import simulate_campaign
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.frf.file import FrfSet
-from modalid.identify.synth import synthesize_real
+from modalid.data import FrfSet
+from modalid.synth import synthesize_real
 
 LENGTH_M = 0.68
 MASS_KG, I_GY, I_GX, X_G = 0.32, 0.0155, 0.0016, 0.33

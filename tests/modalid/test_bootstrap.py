@@ -25,8 +25,8 @@ from modalid.identify.bootstrap import (MATCH_DISTANCE, _match, bootstrap_modes,
 from modalid.identify.pipeline import identify
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import lsfd
-from modalid.identify.synth import synthesize_real
-from modalid.replicas import percentile_interval
+from modalid.synth import synthesize_real
+from modalid.data.replicas import percentile_interval
 
 from bootstrap_truth import BAND, FREQ_HZ, POLES, ZETA, campaign
 
@@ -69,7 +69,7 @@ def test_hits_that_measured_different_outputs_are_separate_strata():
     """A roving accelerometer: the hits of one point measured output 2 or output 3, never both."""
     from bootstrap_truth import TABLE, TRUTH
     from modalid.frf.estimate import frf_set_from_hits
-    from modalid.frf.file import HitLog
+    from modalid.data import HitLog
     from modalid.simulate import simulate_hit
     rng = np.random.default_rng(0)
     hits = [simulate_hit(TRUTH, None, p, [o], sample_rate_hz=2048.0, n_samples=512, pulse_width_s=2e-3,

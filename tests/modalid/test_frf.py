@@ -6,7 +6,8 @@ import pytest
 
 from modalid.data import ModalModel
 from modalid.errors import InputError, ValidationError
-from modalid.frf.estimate import convert_frf, convert_frf_set, estimate, frf_set_from_hits
+from modalid.frf.estimate import convert_frf_set, estimate, frf_set_from_hits
+from modalid.synth import convert_frf
 from modalid.frf.hits import find_pulse
 from modalid.io.points import PointTable
 from modalid.simulate import Fault, exact_frf, rigid_body_accelerance, simulate_campaign, simulate_hit

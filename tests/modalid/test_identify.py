@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from modalid.data import RacketModel
-from modalid.frf.file import FrfSet
+from modalid.data import FrfSet
 from modalid.errors import PhysicsWarning
 from modalid.identify.pipeline import identify
 from modalid.identify.metrics import mac
 from modalid.model.file import read_model, write_model
-from modalid.identify.synth import poles_from_modal, synthesize_poles, synthesize_real
+from modalid.synth import poles_from_modal, synthesize_poles, synthesize_real
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "meas_point"
 

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from modalid.errors import FitError, PhysicsWarning
-from modalid.frf.file import FrfSet
+from modalid.data import FrfSet
 from modalid.identify.evidence import mode_evidence
 from modalid.identify.pipeline import identify
 from modalid.identify.residues import lsfd
 from modalid.identify.rules import AutoRule
-from modalid.identify.synth import poles_from_modal
+from modalid.synth import poles_from_modal
 from racket_sets import EOS, RACKET, check_modes, racket_set
 
 BAND = (60.0, 1150.0)
@@ -217,7 +217,7 @@ def test_hits_along_two_axes_are_not_one_frf_set():
     resp = np.sin(2 * np.pi * 300 * t) * np.exp(-20 * t) * (t > 0.002)
     hits = [Hit("1", 1, 8192.0, force, resp, ["9"], measured_direction="x"),
             Hit("2", 1, 8192.0, force, 0.5 * resp, ["9"], measured_direction="x")]
-    from modalid.frf.file import HitLog
+    from modalid.data import HitLog
     points = PointTable(("1", "2", "9"), np.array([[0.1, 0.0], [0.2, 0.0], [0.3, 0.0]]), ("face",) * 3)
     log = HitLog(("1", "2"), [1, 1], [True, True], ("", ""))             # the checks are not the point here
     s = frf_set_from_hits(hits, points, log=log, progress=False).frf_set

@@ -6,7 +6,7 @@ import pytest
 
 from modalid.errors import FitError
 from modalid.identify.poles import _exp_sums, aberth_roots, band_lines, estimate_poles, lsce_poles, plscf_poles
-from modalid.identify.synth import poles_from_modal, synthesize_real
+from modalid.synth import poles_from_modal, synthesize_real
 
 FN = np.array([120.0, 260.0, 275.0, 430.0])
 ZETA = np.array([0.01, 0.006, 0.012, 0.02])

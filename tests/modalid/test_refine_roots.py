@@ -9,7 +9,7 @@ from modalid.identify.poles import _degrees
 from modalid.identify.refine import refine_poles
 from modalid.identify.residues import lsfd
 from modalid.identify.roots import aberth_roots
-from modalid.identify.synth import poles_from_modal, synthesize_real
+from modalid.synth import poles_from_modal, synthesize_real
 
 FN = np.array([120.0, 260.0, 268.0, 430.0])
 ZETA = np.array([0.01, 0.006, 0.012, 0.02])

@@ -7,7 +7,7 @@ import pytest
 from modalid.errors import FitError, PhysicsWarning
 from modalid.identify.metrics import auto_mac, fit_error, mac, mpc
 from modalid.identify.residues import lsfd, modal_residues, real_shapes, remove_window_damping
-from modalid.identify.synth import poles_from_modal, synthesize_poles, synthesize_real, to_kind
+from modalid.synth import convert_frf, poles_from_modal, synthesize_poles, synthesize_real
 
 F = np.arange(20.0, 800.0, 0.5)
 FN = np.array([150.0, 330.0, 520.0])
@@ -53,7 +53,7 @@ def test_pole_residue_synthesis_equals_real_mode_synthesis_in_every_kind():
                                    rtol=1e-10)
     rec = synthesize_real(F, FN, ZETA, phi, phi, "receptance")
     acc = synthesize_real(F, FN, ZETA, phi, phi, "accelerance")
-    np.testing.assert_allclose(to_kind(rec, F, "receptance", "accelerance"), acc, rtol=1e-12)
+    np.testing.assert_allclose(convert_frf(rec, F, "receptance", "accelerance"), acc, rtol=1e-12)
     # a free mass m: accelerance 1/m (e^{+i w t}: a = -w^2 x)
     one = synthesize_real(F, [], [], np.zeros((1, 0)), np.zeros((1, 0)), "accelerance",
                           lower_residual=np.array([[1 / 0.3]]))

@@ -8,7 +8,7 @@ from modalid.errors import FitError
 from modalid.identify.poles import PoleSet
 from modalid.identify.stabilization import (AutoRule, Tolerances, average_linkage, clusters, select_auto, select_manual,
                                    stabilize)
-from modalid.identify.synth import poles_from_modal
+from modalid.synth import poles_from_modal
 
 
 def pole_set(orders):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from modalid.errors import FitError
-from modalid.replicas import StringBedReplicas, fitted_numbers, with_numbers
+from modalid.data.replicas import StringBedReplicas, fitted_numbers, with_numbers
 from modalid.stringbed.bootstrap import bootstrap_stringbed, format_stringbed_replicas
 from modalid.stringbed.core import synthesize_cor_tests, synthesize_static_tests
 from modalid.stringbed.fit import CorTests, StaticTests, identify_stringbed

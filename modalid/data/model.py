@@ -5,7 +5,7 @@ All quantities in SI (see the unit suffixes).  Arrays have fixed axes:
 object with a wrong shape, a non-finite value or a non-physical number raises
 :class:`modalid.errors.ValidationError` naming the field.
 
-Objects compare with :func:`same` (array-aware), not ``==``.
+Objects compare with :func:`modalid.data.fields.same` (array-aware), not ``==``.
 """
 from __future__ import annotations
 
@@ -20,93 +20,8 @@ import numpy as np
 from modalid.errors import ValidationError
 from modalid.inputs import sha256_of
 from modalid.laws import DAMPINGS, LAWS
+from modalid.data.fields import finite_positive, frozen_array, frozen_strings
 
-# --------------------------------------------------------------------------- helpers
-
-
-def _finite_positive(obj, name, allow_zero=False, optional=False):
-    v = getattr(obj, name)
-    if v is None:
-        if optional:
-            return
-        raise ValidationError("is required", place=f"field '{name}'")
-    if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes)):
-        raise ValidationError(f"must be a number, got {v!r} (a boolean or a text is not a number)",
-                              place=f"field '{name}'")
-    try:
-        fv = float(v)
-    except (TypeError, ValueError):
-        raise ValidationError(f"must be a number, got {v!r}", place=f"field '{name}'") from None
-    if not math.isfinite(fv):
-        raise ValidationError(f"must be finite, got {v!r}", place=f"field '{name}'")
-    if fv < 0 or (fv == 0 and not allow_zero):
-        raise ValidationError(f"must be {'non-negative' if allow_zero else 'positive'}, got {v!r}",
-                              place=f"field '{name}'")
-    object.__setattr__(obj, name, fv)
-
-
-def _array(obj, name, shape, dtype=float, finite=True):
-    """Coerce field ``name`` to a read-only array of ``shape`` (None = any length)."""
-    v = getattr(obj, name)
-    if np.dtype(dtype).kind == "f" and np.iscomplexobj(v):
-        c = np.asarray(v)
-        real, imag = np.abs(c.real), np.abs(c.imag)
-        if np.any(imag > 1e-6 * max(float(real.max(initial=0.0)), 1e-300)):
-            raise ValidationError(f"holds complex values (imaginary parts up to {float(imag.max()):.3g}, "
-                                  f"{100 * float(imag.max()) / max(float(real.max(initial=0.0)), 1e-300):.3g} % of "
-                                  f"the largest real part); real values are needed (real normal-mode shapes: "
-                                  f"modalid fit realises them)", place=f"field '{name}'")
-        v = c.real
-    if np.dtype(dtype).kind == "f" and np.asarray(v).dtype.kind == "b":
-        raise ValidationError("holds booleans, not numbers", place=f"field '{name}'")
-    try:
-        a = np.array(v, dtype=dtype)
-    except (TypeError, ValueError):
-        raise ValidationError(f"cannot be read as an array of {np.dtype(dtype).name}", place=f"field '{name}'") from None
-    if a.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, a.shape)):
-        raise ValidationError(f"has shape {a.shape}, expected {tuple('n' if s is None else s for s in shape)}",
-                              place=f"field '{name}'")
-    if finite and a.dtype.kind in "fc" and not np.all(np.isfinite(a)):
-        raise ValidationError("holds NaN or infinite values", place=f"field '{name}'")
-    a.setflags(write=False)
-    object.__setattr__(obj, name, a)
-    return a
-
-
-def _strings(obj, name, n=None):
-    v = getattr(obj, name)
-    t = tuple(str(s) for s in (v if not isinstance(v, str) else [v]))
-    if n is not None and len(t) != n:
-        raise ValidationError(f"has {len(t)} entries, expected {n}", place=f"field '{name}'")
-    object.__setattr__(obj, name, t)
-    return t
-
-
-def same(a, b, rtol=0.0, atol=0.0) -> bool:
-    """Array-aware equality of two toolkit dataclasses (or plain values)."""
-    if dataclasses.is_dataclass(a) and dataclasses.is_dataclass(b):
-        if type(a) is not type(b):
-            return False
-        return all(same(getattr(a, f.name), getattr(b, f.name), rtol, atol) for f in dataclasses.fields(a))
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        if a.shape != b.shape:
-            return False
-        if a.dtype.kind in "fc" and b.dtype.kind in "fc":
-            return bool(np.allclose(a, b, rtol=rtol, atol=atol, equal_nan=True))
-        return bool(np.array_equal(a, b))
-    if isinstance(a, Mapping) and isinstance(b, Mapping):
-        return a.keys() == b.keys() and all(same(a[k], b[k], rtol, atol) for k in a)
-    if isinstance(a, float) and isinstance(b, float):
-        if math.isnan(a) and math.isnan(b):
-            return True
-        return math.isclose(a, b, rel_tol=rtol, abs_tol=atol) if (rtol or atol) else a == b
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(same(x, y, rtol, atol) for x, y in zip(a, b))
-    return a == b
-
-
-# --------------------------------------------------------------------------- properties
 
 PROPERTY_FIELDS = (
     "length_m", "face_area_m2", "mass_kg", "cg_from_butt_m", "inertia_cg_kg_m2",
@@ -156,7 +71,7 @@ class Properties:
     def __post_init__(self):
         object.__setattr__(self, "name", str(self.name))
         for f in PROPERTY_FIELDS:
-            _finite_positive(self, f, optional=f in OPTIONAL_PROPERTIES,
+            finite_positive(self, f, optional=f in OPTIONAL_PROPERTIES,
                              allow_zero=f == "grip_axis_from_butt_m")
         L = self.length_m
         if not self.cg_from_butt_m < L:
@@ -282,23 +197,23 @@ class ModalModel:
         if self.measured_direction not in DIRECTIONS:
             raise ValidationError(f"must be one of {DIRECTIONS}, got {self.measured_direction!r}",
                                   place="field 'measured_direction'")
-        f = _array(self, "natural_frequency_hz", (None,))
+        f = frozen_array(self, "natural_frequency_hz", (None,))
         n_modes = f.shape[0]
         if np.any(f <= 0):
             raise ValidationError("natural frequencies must be positive", place="field 'natural_frequency_hz'")
-        z = _array(self, "damping_ratio", (n_modes,))
+        z = frozen_array(self, "damping_ratio", (n_modes,))
         if np.any(z < 0) or np.any(z >= 1):
             raise ValidationError("damping ratios must lie in [0, 1)", place="field 'damping_ratio'")
-        ids = _strings(self, "point_id")
+        ids = frozen_strings(self, "point_id")
         n_points = len(ids)
         if len(set(ids)) != n_points:
             raise ValidationError("point ids must be unique", place="field 'point_id'")
-        _array(self, "point_xy_m", (n_points, 2))
-        reg = _strings(self, "point_region", n_points)
+        frozen_array(self, "point_xy_m", (n_points, 2))
+        reg = frozen_strings(self, "point_region", n_points)
         bad = [r for r in reg if r not in REGIONS]
         if bad:
             raise ValidationError(f"region {bad[0]!r} is not one of {REGIONS}", place="field 'point_region'")
-        _array(self, "mode_shape", (n_points, n_modes))
+        frozen_array(self, "mode_shape", (n_points, n_modes))
         object.__setattr__(self, "mass_normalised", bool(self.mass_normalised))
         clean = {}
         for k, v in dict(self.extras).items():
@@ -379,11 +294,11 @@ class DynamicLaw:
             object.__setattr__(self, fname, p)
         if self.elastic_law == "power" and self.elastic_params["exponent"] <= 1:
             raise ValidationError("a power law needs an exponent above 1 (stiffening)", place="parameter 'exponent'")
-        _finite_positive(self, "ball_mass_kg")
+        finite_positive(self, "ball_mass_kg")
         object.__setattr__(self, "standard_errors", {k: float(v) for k, v in dict(self.standard_errors).items()})
-        names = _strings(self, "covariance_names")
+        names = frozen_strings(self, "covariance_names")
         if self.covariance is not None:
-            _array(self, "covariance", (len(names), len(names)))
+            frozen_array(self, "covariance", (len(names), len(names)))
         object.__setattr__(self, "quality", {str(k): float(v) for k, v in dict(self.quality).items()})
 
     @property
@@ -473,19 +388,19 @@ class StringBed:
             object.__setattr__(self, n, v)
         if self.e_bg_model == "constant" and self.e_bg_slope_s_per_m != 0.0:
             raise ValidationError("must be 0 for a constant e_BG", place="field 'e_bg_slope_s_per_m'")
-        _finite_positive(self, "speed_min_m_per_s", allow_zero=True)
-        _finite_positive(self, "speed_max_m_per_s")
+        finite_positive(self, "speed_min_m_per_s", allow_zero=True)
+        finite_positive(self, "speed_max_m_per_s")
         if self.speed_max_m_per_s < self.speed_min_m_per_s:
             raise ValidationError("tested range has max below min", place="field 'speed_max_m_per_s'")
         for v in (self.speed_min_m_per_s, self.speed_max_m_per_s):
             e = self.e_bg(v)
             if not (0 < e <= 1):
                 raise ValidationError(f"e_BG({v} m/s) = {float(e):.4f} is outside (0, 1]", place="field 'e_bg_intercept'")
-        _finite_positive(self, "ball_mass_kg")
+        finite_positive(self, "ball_mass_kg")
         object.__setattr__(self, "standard_errors", {k: float(v) for k, v in dict(self.standard_errors).items()})
-        names = _strings(self, "covariance_names")
+        names = frozen_strings(self, "covariance_names")
         if self.covariance is not None:
-            _array(self, "covariance", (len(names), len(names)))
+            frozen_array(self, "covariance", (len(names), len(names)))
         if self.ball_law is not None:
             if self.ball_law not in LAWS:
                 raise ValidationError(f"unknown law {self.ball_law!r}", place="field 'ball_law'")
@@ -556,8 +471,8 @@ class Ball:
 
     def __post_init__(self):
         from modalid.ranges import check
-        _finite_positive(self, "mass_kg")
-        _finite_positive(self, "diameter_m")
+        finite_positive(self, "mass_kg")
+        finite_positive(self, "diameter_m")
         check("ball_mass_kg", self.mass_kg, place="field 'mass_kg'", error=ValidationError, warn=False)
         check("ball_diameter_m", self.diameter_m, place="field 'diameter_m'", error=ValidationError, warn=False)
 
@@ -608,7 +523,7 @@ class Provenance:
 class RacketModel:
     """Everything a model file holds; any group may be absent (None) in a partial file.
 
-    ``modal_replicas`` and ``stringbed_replicas`` (:mod:`modalid.replicas`, optional) are the
+    ``modal_replicas`` and ``stringbed_replicas`` (:mod:`modalid.data.replicas`, optional) are the
     bootstrap replicas of the /modal and /stringbed fits, stored in /modal/replicas and
     /stringbed/replicas (docs/uncertainty.rst).
     """

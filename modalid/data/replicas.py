@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from modalid.data import _array, _strings
+from modalid.data.fields import frozen_array, frozen_strings
 from modalid.errors import ValidationError
 
 #: where the replicas came from
@@ -119,16 +119,16 @@ class ModalReplicas:
     settings: Mapping = field(default_factory=dict)
 
     def __post_init__(self):
-        f = _array(self, "natural_frequency_hz", (None, None), finite=False)
+        f = frozen_array(self, "natural_frequency_hz", (None, None), finite=False)
         n, m = f.shape
         if n < 1:
             raise ValidationError("needs at least one replica", place="field 'natural_frequency_hz'")
-        _array(self, "damping_ratio", (n, m), finite=False)
-        _array(self, "mode_shape", (n, None, m), finite=False)
-        _array(self, "matched", (n, m), dtype=bool)
-        _array(self, "mac", (n, m), finite=False)
-        _array(self, "center_natural_frequency_hz", (m,), finite=False)
-        _array(self, "center_damping_ratio", (m,), finite=False)
+        frozen_array(self, "damping_ratio", (n, m), finite=False)
+        frozen_array(self, "mode_shape", (n, None, m), finite=False)
+        frozen_array(self, "matched", (n, m), dtype=bool)
+        frozen_array(self, "mac", (n, m), finite=False)
+        frozen_array(self, "center_natural_frequency_hz", (m,), finite=False)
+        frozen_array(self, "center_damping_ratio", (m,), finite=False)
         ok = self.matched
         for name in ("natural_frequency_hz", "damping_ratio"):
             a = getattr(self, name)
@@ -271,11 +271,11 @@ class StringBedReplicas:
     settings: Mapping = field(default_factory=dict)
 
     def __post_init__(self):
-        names = _strings(self, "names")
-        v = _array(self, "values", (None, len(names)), finite=False)
+        names = frozen_strings(self, "names")
+        v = frozen_array(self, "values", (None, len(names)), finite=False)
         if v.shape[0] < 1:
             raise ValidationError("needs at least one replica", place="field 'values'")
-        _array(self, "failed", (v.shape[0],), dtype=bool)
+        frozen_array(self, "failed", (v.shape[0],), dtype=bool)
         if not np.all(np.isfinite(v[~self.failed])):
             raise ValidationError("holds NaN in a replica not marked failed", place="field 'values'")
         object.__setattr__(self, "seed", int(self.seed))

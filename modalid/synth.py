@@ -1,4 +1,4 @@
-"""FRF synthesis from modal parameters, in any FRF kind.
+"""FRF kinds, their conversion, and FRF synthesis from modal parameters (one place for each).
 
 Notes
 -----
@@ -21,18 +21,42 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.errors import FitError
+from modalid.errors import ValidationError
 
+#: the FRF kinds: displacement, velocity and acceleration per force
+FRF_KINDS = ("receptance", "mobility", "accelerance")
+#: d in (i w)^d, the factor from a receptance to each kind (e^{+i w t}: d/dt -> i w)
 KIND_POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
+
+
+def _power(kind) -> int:
+    try:
+        return KIND_POWER[kind]
+    except (KeyError, TypeError):
+        raise ValidationError(f"FRF kind must be one of {FRF_KINDS}, got {kind!r}", place="argument 'kind'") from None
 
 
 def kind_factor(omega_rad_per_s, kind):
     """(i w)^d converting a receptance into ``kind`` (d = 0, 1, 2)."""
-    try:
-        d = KIND_POWER[kind]
-    except KeyError:
-        raise FitError(f"unknown FRF kind {kind!r}; known: {', '.join(KIND_POWER)}") from None
-    return (1j * np.asarray(omega_rad_per_s, dtype=float)) ** d
+    return (1j * np.asarray(omega_rad_per_s, dtype=float)) ** _power(kind)
+
+
+def convert_frf(frf, frequency_hz, from_kind: str, to_kind: str):
+    """Convert between receptance [m/N], mobility [m/s/N] and accelerance [m/s^2/N].
+
+    H_to = H_from (i w)^(p_to - p_from), p = 0, 1, 2 for receptance, mobility,
+    accelerance (e^{+i w t}: d/dt -> i w).  The first axis of ``frf`` is frequency.
+
+    Raises
+    ------
+    ValidationError  unknown kind, or f = 0 where a division by i w is needed.
+    """
+    p = _power(to_kind) - _power(from_kind)
+    iw = 2j * np.pi * np.asarray(frequency_hz, float)
+    if p < 0 and np.any(iw == 0):
+        raise ValidationError(f"cannot convert {from_kind} to {to_kind} at 0 Hz", place="field 'frequency_hz'")
+    frf = np.asarray(frf, complex)
+    return frf * (iw ** p).reshape((-1,) + (1,) * (frf.ndim - 1))
 
 
 def poles_from_modal(natural_frequency_hz, damping_ratio):
@@ -110,10 +134,3 @@ def _residual_terms(w, lower, upper, shape):
         out = out + np.asarray(upper)[None]
     return out
 
-
-def to_kind(frf, frequency_hz, kind_from, kind_to):
-    """Convert FRFs (n_freq, ...) between kinds with e^{+i w t}: divide by (i w)^d_from, multiply by (i w)^d_to."""
-    w = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
-    d = KIND_POWER[kind_to] - KIND_POWER[kind_from]
-    fac = (1j * w) ** d
-    return np.asarray(frf) * fac.reshape((-1,) + (1,) * (np.ndim(frf) - 1))
