@@ -48,7 +48,8 @@ SAMPLE = REPO / "sample_data"
 
 
 def timing(n_full: int) -> None:
-    from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
+    from modalid.frf.estimate import frf_set_from_hits
+    from modalid.io.lab import read_hammer_test
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
     from modalid.stringbed.bootstrap import bootstrap_stringbed

@@ -12,17 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from modalid.errors import InputError
-
-
-def _is_hdf5(path: Path) -> bool:
-    with open(path, "rb") as fh:
-        return fh.read(8) == b"\x89HDF\r\n\x1a\n"
-
-
-def _looks_binary(path: Path) -> bool:
-    with open(path, "rb") as fh:
-        head = fh.read(4096)
-    return b"\x00" in head
+from modalid.io.formats import UFF_SUFFIXES, detect
 
 
 def inspect_uff(path) -> list[str]:
@@ -142,7 +132,7 @@ def inspect_csv(path) -> list[str]:
 
 def inspect_toml(path) -> list[str]:
     """Summary of a properties TOML or a campaign.toml."""
-    from modalid.model.properties import load_toml
+    from modalid.io.tomlfile import load_toml
     data = load_toml(path)
     if "frf" in data or "fit" in data or "stringbed" in data:
         if Path(path).name == "campaign.toml":
@@ -169,25 +159,25 @@ def inspect_file(path) -> list[str]:
     path = input_file(path, "lab file")
     if path.stat().st_size == 0:
         raise InputError("empty file", file=path)
-    if _is_hdf5(path):
+    kind = detect(path)
+    if kind == "frf-set":
+        from modalid.io.frf_set import describe_frf_file
+        return [describe_frf_file(path)]
+    if kind == "racket-model":
+        return [f"{path}: racket model file (see 'modalid show {path}')"]
+    if kind == "hdf5":
         from modalid.hdf5 import open_hdf5, schema_of
         with open_hdf5(path) as f:
             schema = schema_of(f)
-        if schema == "frf-set":
-            from modalid.frf.file import describe_frf_file
-            return [describe_frf_file(path)]
-        if schema == "racket-model":
-            return [f"{path}: racket model file (see 'modalid show {path}')"]
         raise InputError(f"HDF5 file with schema {schema!r}: not a toolkit file", file=path)
-    suffix = path.suffix.lower()
-    if suffix == ".csv":
+    if kind == "csv":
         return inspect_csv(path)
-    if suffix == ".toml":
+    if kind == "toml":
         return inspect_toml(path)
-    if suffix in (".uff", ".unv", ".uf") or not _looks_binary(path):
+    if kind == "uff":
         try:
             return inspect_uff(path)
         except InputError:
-            if suffix in (".uff", ".unv", ".uf"):
+            if path.suffix.lower() in UFF_SUFFIXES:
                 raise
     raise InputError("not a lab file the toolkit reads (UFF 58/15/164/2411, CSV, TOML, HDF5 FRF set)", file=path)

@@ -28,7 +28,7 @@ def configure(p):
 
 
 def run(args):
-    from modalid.frf.file import read_frf_set
+    from modalid.io.frf_set import read_frf_set
     from modalid.io.uff_export import export_uff
     from modalid.model.file import read_model
 

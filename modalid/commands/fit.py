@@ -114,33 +114,10 @@ def _parse_modes(text):
     return vals
 
 
-def load_frf_set(path, points=None):
-    """FRF set from an .h5 FRF set or a UFF file; ``points`` (a points CSV) replaces the point table."""
-    import dataclasses
-
-    from modalid.errors import InputError
-    from modalid.inputs import input_file
-    path = input_file(path, "FRF set (HDF5) or UFF file")
-    from modalid.frf.hits import check_frf_values
-    if path.suffix.lower() in (".uff", ".unv", ".uf"):
-        from modalid.io.uff_frf import read_uff_frf_set
-        s = read_uff_frf_set(path, points=points)
-        check_frf_values(s, file=path)       # a corrupted line is refused, not fitted
-        return s
-    from modalid.frf.file import read_frf_set
-    s = read_frf_set(path)
-    check_frf_values(s, file=path)
-    if points is not None:
-        from modalid.io.points import read_points
-        table = read_points(points).require(list(s.output_point_id) + list(s.input_point_id), file=points)
-        s = dataclasses.replace(s, point_id=table.point_id, point_xy_m=table.point_xy_m,
-                                point_region=table.point_region)
-    return s
-
-
 def run(args):
     from modalid.data import Provenance, RacketModel, Source
     from modalid.identify.pipeline import identify
+    from modalid.io.lab import read_frf_input
     from modalid.model.file import write_model
     from modalid.identify.stabilization import AutoRule, Tolerances
 
@@ -153,7 +130,7 @@ def run(args):
     if args.blas_threads < 0:
         from modalid.errors import InputError
         raise InputError(f"must be >= 0, got {args.blas_threads}", place="option --blas-threads")
-    frf_set = load_frf_set(args.frf, args.points)
+    frf_set = read_frf_input(args.frf, args.points)
     if args.flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
         import dataclasses
         spectra = frf_set.spectra

@@ -29,9 +29,10 @@ def configure(p):
 def run(args):
     from pathlib import Path
 
-    from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
+    from modalid.frf.estimate import frf_set_from_hits
+    from modalid.io.lab import read_hammer_test
     from modalid.data import FrfSet
-    from modalid.frf.file import describe_frf_file, write_frf_set
+    from modalid.io.frf_set import describe_frf_file, write_frf_set
     from modalid.frf.hits import summary_lines
     from modalid.outputs import OutputSet
 

@@ -13,7 +13,7 @@ from modalid.data.model import (  # noqa: F401
     PROPERTY_FIELDS, OPTIONAL_PROPERTIES, FACE_AREA_TOLERANCE, Properties, REGIONS, DIRECTIONS,
     ModalModel, E_BG_MODELS, DynamicLaw, StringBed, RigidBody, Ball, Source, Provenance, RacketModel)
 from modalid.data.frf import (  # noqa: F401
-    FRF_UNITS, ESTIMATORS, HitLog, HitSpectra, FrfSet)
+    FRF_UNITS, ESTIMATORS, HitLog, HitSpectra, FrfSet, FRF_SPIKE_FACTOR, check_frf_values)
 from modalid.data.replicas import (  # noqa: F401
     MODAL_SOURCES, SOURCE_WORDS, percentile_interval, check_confidence, replica_seed, ModalReplicas,
     fitted_numbers, with_numbers, StringBedReplicas)
@@ -22,6 +22,6 @@ __all__ = [
     'same', 'PROPERTY_FIELDS', 'OPTIONAL_PROPERTIES', 'FACE_AREA_TOLERANCE', 'Properties',
     'REGIONS', 'DIRECTIONS', 'ModalModel', 'E_BG_MODELS', 'DynamicLaw', 'StringBed', 'RigidBody',
     'Ball', 'Source', 'Provenance', 'RacketModel', 'FRF_UNITS', 'ESTIMATORS', 'HitLog',
-    'HitSpectra', 'FrfSet', 'MODAL_SOURCES', 'SOURCE_WORDS', 'percentile_interval',
+    'HitSpectra', 'FrfSet', 'FRF_SPIKE_FACTOR', 'check_frf_values', 'MODAL_SOURCES', 'SOURCE_WORDS', 'percentile_interval',
     'check_confidence', 'replica_seed', 'ModalReplicas', 'fitted_numbers', 'with_numbers',
     'StringBedReplicas']

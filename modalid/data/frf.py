@@ -1,6 +1,6 @@
 """The data of an FRF set: the FRFs with their coherence, the hit log, the per-hit spectra.
 
-Written and read by :mod:`modalid.frf.file` (schema ``frf-set``, docs/schemas.rst); made by
+Written and read by :mod:`modalid.io.frf_set` (schema ``frf-set``, docs/schemas.rst); made by
 :mod:`modalid.frf.estimate` from hammer hits or by :mod:`modalid.io.uff.frf` from a UFF file of
 FRFs; fitted by :mod:`modalid.identify`. Axes: ``frf`` (n_freq, n_outputs, n_inputs).
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from modalid.data.fields import frozen_array, frozen_strings
 from modalid.data.model import DIRECTIONS, REGIONS
-from modalid.errors import ValidationError
+from modalid.errors import InputError, ValidationError
 from modalid.synth import FRF_KINDS
 
 FRF_UNITS = {"receptance": "m/N", "mobility": "m/s/N", "accelerance": "m/s^2/N"}
@@ -180,3 +180,29 @@ class FrfSet:
         """Coordinates (n, 2) of the given point ids."""
         index = {p: i for i, p in enumerate(self.point_id)}
         return self.point_xy_m[[index[p] for p in ids]]
+
+
+#: an FRF line this many times the median |H| of its FRF is corrupted (a resonance with zeta = 0.0005
+#: stands about 1e3-1e4 times above the median)
+FRF_SPIKE_FACTOR = 1e6
+
+
+def check_frf_values(frf_set, file=None) -> None:
+    """Refuse an FRF set holding a corrupted line: |H| above :data:`FRF_SPIKE_FACTOR` x the median of its FRF.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the output / input pair, the frequency and both numbers.
+    """
+    H = np.abs(np.asarray(frf_set.frf))
+    for o in range(H.shape[1]):
+        for i in range(H.shape[2]):
+            h = H[:, o, i]
+            med = float(np.median(h))
+            k = int(np.argmax(h))
+            if med > 0 and h[k] > FRF_SPIKE_FACTOR * med:
+                raise InputError(f"corrupted FRF: |H| = {h[k]:.3g} at {frf_set.frequency_hz[k]:.6g} Hz, "
+                                 f"{h[k] / med:.3g} times the median of that FRF (a bit flip or a corrupted value; "
+                                 f"no resonance stands that high): re-export the file", file=file,
+                                 place=f"output {frf_set.output_point_id[o]} / input {frf_set.input_point_id[i]}")

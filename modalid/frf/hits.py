@@ -324,32 +324,6 @@ def duplicates(hits: Sequence[Hit]) -> dict[int, str]:
     return out
 
 
-#: an FRF line this many times the median |H| of its FRF is corrupted (a resonance with zeta = 0.0005
-#: stands about 1e3-1e4 times above the median)
-FRF_SPIKE_FACTOR = 1e6
-
-
-def check_frf_values(frf_set, file=None) -> None:
-    """Refuse an FRF set holding a corrupted line: |H| above :data:`FRF_SPIKE_FACTOR` x the median of its FRF.
-
-    Raises
-    ------
-    InputError
-        Naming the file, the output / input pair, the frequency and both numbers.
-    """
-    from modalid.errors import InputError
-    H = np.abs(np.asarray(frf_set.frf))
-    for o in range(H.shape[1]):
-        for i in range(H.shape[2]):
-            h = H[:, o, i]
-            med = float(np.median(h))
-            k = int(np.argmax(h))
-            if med > 0 and h[k] > FRF_SPIKE_FACTOR * med:
-                raise InputError(f"corrupted FRF: |H| = {h[k]:.3g} at {frf_set.frequency_hz[k]:.6g} Hz, "
-                                 f"{h[k] / med:.3g} times the median of that FRF (a bit flip or a corrupted value; "
-                                 f"no resonance stands that high): re-export the file", file=file,
-                                 place=f"output {frf_set.output_point_id[o]} / input {frf_set.input_point_id[i]}")
-
 
 def summary_lines(log: HitLog) -> list[str]:
     """Per point: hits and hits used; then every rejected hit with its reason."""

@@ -20,7 +20,7 @@ module implements it:
    r uses the hit weights w_h = 1 + c (k_h - 1), k_h the number of times hit h
    was drawn, c = sqrt(n / (n - 1)).
 3. **Re-estimate the FRFs** of every replica from the per-hit spectra of the
-   FRF set (:class:`modalid.frf.file.HitSpectra`) with the set's estimator
+   FRF set (:class:`modalid.io.frf_set.HitSpectra`) with the set's estimator
    (H1, H2 or Hv) on the fitted band: G_ff = sum_h w_h |F_h|^2, G_xf = sum_h
    w_h X_h conj(F_h), G_xx = sum_h w_h |X_h|^2.
 4. **Refit with the same settings and the same mode selection**:

@@ -4,7 +4,7 @@ Step 1-3 of the bootstrap of :mod:`modalid.identify.bootstrap` (docs/uncertainty
 the accepted hits of one input point that measured the same outputs form a
 stratum; a replica draws as many hits as the stratum has, with replacement,
 and re-estimates the FRFs from the per-hit spectra of the FRF set
-(:class:`modalid.frf.file.HitSpectra`).
+(:class:`modalid.io.frf_set.HitSpectra`).
 """
 from __future__ import annotations
 

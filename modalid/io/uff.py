@@ -228,6 +228,10 @@ def write_uff_frf_set(path, frf_set, *, binary: bool = False):
 # =========================================================================== reading
 
 
+class HoldsFrfs(InputError):
+    """A UFF file read for time records holds FRFs (function type 4) instead: read it as an FRF set."""
+
+
 @dataclass(frozen=True)
 class Units:
     """Dataset 164 factors: file units per SI unit (1.0 = SI)."""
@@ -687,7 +691,7 @@ def read_uff_time_records(path, progress=True) -> TimeRecords:
         kinds = ", ".join(f"{n} x function type {t} ({FUNC_TYPES.get(t, 'unknown')})" for t, n in func_seen.items())
         hint = " (a PSD is not an FRF)" if 9 in func_seen else ""
         if 4 in func_seen:
-            raise InputError(f"holds FRFs, not time records ({kinds})", file=index.path)
+            raise HoldsFrfs(f"holds FRFs, not time records ({kinds})", file=index.path)
         if 1 in func_seen:
             raise InputError("no force or motion time record (ordinate types 13, 12, 11, 8): "
                              + "; ".join(skipped[-3:]), file=index.path)

@@ -34,13 +34,13 @@ numbers).
 from __future__ import annotations
 
 import math
-import tomllib
 import warnings
 from pathlib import Path
 
 from modalid import ranges, units
 from modalid.data import OPTIONAL_PROPERTIES, PROPERTY_FIELDS, Properties
 from modalid.errors import InputError, PhysicsWarning, ValidationError
+from modalid.io.tomlfile import load_toml
 
 PARALLEL_AXIS_TOLERANCE = 0.02
 SWINGWEIGHT_AXIS_M = 0.10      # catalogue swingweight axis, 10 cm from the butt
@@ -140,18 +140,6 @@ def parallel_axis_warning(props: Properties) -> str | None:
     return (f"{props.name}: I_GR = {props.inertia_grip_kg_m2 * 1e3:.2f} g m^2 differs by {rel:+.1%} from the "
             f"parallel-axis rule I_GY + M (x_G - x_grip)^2 = {rule * 1e3:.2f} g m^2 "
             f"(more than {PARALLEL_AXIS_TOLERANCE:.0%}); kept as given")
-
-
-def load_toml(path) -> dict:
-    """Parse a TOML file, refusing a missing, non-UTF-8 or invalid file in one line."""
-    from modalid.inputs import input_file
-    path = input_file(path, "TOML file")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", file=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", file=path) from None
 
 
 def read_properties(path) -> Properties:

@@ -111,7 +111,7 @@ def describe(model: RacketModel) -> str:
 
 def describe_file(path) -> str:
     """Describe a racket model file, a partial one, or an FRF set."""
-    from modalid.frf.file import describe_frf_file
+    from modalid.io.frf_set import describe_frf_file
     from modalid.hdf5 import open_hdf5, schema_of
 
     with open_hdf5(path) as f:

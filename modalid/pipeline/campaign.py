@@ -52,7 +52,7 @@ import os
 
 from modalid.errors import InputError, ToolkitError
 from modalid.inputs import input_file
-from modalid.model.properties import load_toml
+from modalid.io.tomlfile import load_toml
 
 _TOP = {"name", "properties", "points", "rebound_tests", "frf", "fit", "stringbed", "bootstrap"}
 _SECTIONS = {
@@ -366,7 +366,8 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
 
     from modalid import __version__
     from modalid.data import Ball, Provenance, RacketModel, Source
-    from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
+    from modalid.frf.estimate import frf_set_from_hits
+    from modalid.io.lab import read_hammer_test
     from modalid.data import FrfSet
     from modalid.identify.pipeline import DEFAULT_MAX_ORDER, identify
     from modalid.model.properties import read_properties

@@ -19,7 +19,7 @@ from scipy import stats
 
 from modalid.errors import FitError
 from modalid.frf.estimate import convert_frf_set
-from modalid.frf.file import read_frf_set, write_frf_set
+from modalid.io.frf_set import read_frf_set, write_frf_set
 from modalid.identify.bootstrap import (MATCH_DISTANCE, _match, bootstrap_modes, format_replicas, local_fit,
                                         replica_frfs, resample_weights, strata)
 from modalid.identify.pipeline import identify

@@ -10,7 +10,7 @@ import pytest
 
 from modalid.cli import main
 from modalid.errors import SchemaError
-from modalid.frf.file import write_frf_set
+from modalid.io.frf_set import write_frf_set
 from modalid.io.table import write_table
 from modalid.pipeline.campaign import read_campaign, run_campaign
 from modalid.model.file import read_model, write_model

@@ -15,7 +15,7 @@ import pytest
 from modalid.cli import main
 from modalid.data import ModalModel, RacketModel
 from modalid.data import FrfSet
-from modalid.frf.file import read_frf_set, write_frf_set
+from modalid.io.frf_set import read_frf_set, write_frf_set
 from modalid.synth import synthesize_real
 from modalid.io.uff import open_uff, read_nodes
 from modalid.io.uff_export import SYNTH_ID, export_uff, read_uff_modes

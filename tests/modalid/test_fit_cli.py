@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from modalid.cli import main
-from modalid.frf.file import write_frf_set
+from modalid.io.frf_set import write_frf_set
 from modalid.model.file import read_model
 from test_identify import TRUTH_HZ, TRUTH_ZETA, racket_truth
 

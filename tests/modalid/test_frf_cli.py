@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from modalid.cli import main
-from modalid.frf.file import read_frf_set
+from modalid.io.frf_set import read_frf_set
 from modalid.io.table import write_table
 from modalid.io.timecsv import read_time_csv, write_time_csv
 from modalid.io.uff import _record58, _write_sets, write_uff_time_records

@@ -258,7 +258,7 @@ def test_compare_names_the_file_of_the_racket_that_breaks_a_law(tmp_path, capsys
 
 
 def test_a_bit_flip_in_an_frf_file_is_refused_by_fit(tmp_path, hits, capsys):
-    from modalid.frf.file import write_frf_set
+    from modalid.io.frf_set import write_frf_set
     s = frf_set_from_hits(hits, TABLE, progress=False).frf_set
     frf = np.array(s.frf)
     k = 400

@@ -134,7 +134,7 @@ def test_driving_point_near_a_node_is_flagged_and_another_driving_point_scales()
 
 def test_every_driving_point_residue_negative_names_the_cause_and_the_fix(tmp_path, capsys):
     from modalid.cli import main
-    from modalid.frf.file import write_frf_set
+    from modalid.io.frf_set import write_frf_set
     from modalid.model.file import read_model
     s, truth = racket_set(RACKET, sign=-1.0)
     with pytest.warns(PhysicsWarning, match="opposite directions"):

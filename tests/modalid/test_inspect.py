@@ -5,7 +5,7 @@ import pytest
 
 from modalid.cli import main
 from modalid.frf.estimate import frf_set_from_hits
-from modalid.frf.file import write_frf_set
+from modalid.io.frf_set import write_frf_set
 from modalid.io.table import write_table
 from modalid.io.timecsv import write_time_csv
 from modalid.io.uff import write_uff_frf_set, write_uff_time_records

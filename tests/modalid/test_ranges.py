@@ -324,12 +324,12 @@ def test_shapes_complex_only_by_rounding_are_read_as_real(tmp_path, capsys):
 
 
 def test_the_frf_set_schema_version_must_be_an_integer(tmp_path, capsys):
-    from modalid.frf.file import read_frf_set
+    from modalid.io.frf_set import read_frf_set
     from modalid.errors import SchemaError
     src = tmp_path / "f.h5"
     from modalid.frf.estimate import frf_set_from_hits
     from modalid.simulate import simulate_campaign
-    from modalid.frf.file import write_frf_set
+    from modalid.io.frf_set import write_frf_set
     from hammer_truth import TABLE
     hits = simulate_campaign(TRUTH, RIGID, POINTS, ["6"], 1, {}, seed=2, sample_rate_hz=FS, n_samples=4096,
                              pulse_width_s=PULSE_S, force_noise_n=0.02, response_noise=0.02)

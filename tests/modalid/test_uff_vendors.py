@@ -11,7 +11,7 @@ import pytest
 
 from modalid.cli import main
 from modalid.errors import InputError
-from modalid.frf.file import read_frf_set
+from modalid.io.frf_set import read_frf_set
 from modalid.io.uff import read_uff_time_records
 from modalid.io.uff_frf import read_uff_frf_set
 from modalid.simulate import Fault, exact_frf, simulate_campaign
