@@ -42,7 +42,7 @@ import numpy as np
 
 from impact.conditions import METHODS, Conditions, Swing
 from modalid.errors import InputError
-from modalid.model.properties import load_toml
+from modalid.io.tomlfile import load_toml
 
 TOP_FIELDS = ("racket", "method", "points", "chunk_rows", "conditions", "variant")
 SWING_FIELDS = ("torque_n_m", "arm_inertia_kg_m2", "shoulder_to_grip_m", "grip_axis_m")
