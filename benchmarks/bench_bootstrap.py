@@ -93,7 +93,7 @@ def coverage(trials: int, hits: int, replicas: int) -> None:
 
     from impact.chain import predict
     from impact.conditions import Conditions
-    from impact.uncertainty import predict_replicas
+    from impact.analysis.uncertainty import predict_replicas
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
     from modalid.data.replicas import percentile_interval
@@ -186,7 +186,7 @@ def hidden(seeds, replicas) -> None:
     from impact.chain import predict
     from impact.conditions import Conditions
     from impact.points import face_grid
-    from impact.uncertainty import predict_replicas
+    from impact.analysis.uncertainty import predict_replicas
     from modalid.data import ModalModel, StringBed
     from modalid.pipeline.campaign import run_campaign
 

@@ -31,7 +31,7 @@ sample_data the 95 % intervals of e then hold the true e at 88-95 % of the face
 grid, median width 0.025-0.030 (docs/uncertainty.rst).  Each replica r adds sigma_k(x) z_rk(x), z a
 standard normal drawn with a fixed seed (the intervals are repeatable), to the
 interpolated shape.  Only the approximate method's vectorised replicas carry
-it (:func:`impact.uncertainty.predict_replicas`).
+it (:func:`impact.analysis.uncertainty.predict_replicas`).
 
 References
 ----------

@@ -66,7 +66,7 @@ def model(folder, props, truth, sb):
 def ratios(wood_props=None, wood_spec=None, wood_law=None, law_source="auto"):
     """(V_B ratio at the centre, at the top, smallest e_r margin of IS-10 over TSL)."""
     from impact.chain import predict
-    from impact.compare import location_points
+    from impact.analysis.compare import location_points
     from impact.points import centerline
     models = {}
     for folder in ("is10", "tsl", "wood"):

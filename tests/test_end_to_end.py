@@ -220,7 +220,7 @@ def test_dynamic_law_reproduces_the_clamped_truth(results, racket):
 def test_timedomain_rebound_power_within_0_01_rms_of_the_truth(results, racket):
     """The time domain on the dynamic law against the noise-free rebound tests of the sample truth
     (free racket, about 30 m/s, 12 locations): RMS of e below 0.01; the approximate method is further."""
-    from impact.report import rest_conditions
+    from impact.analysis.report import rest_conditions
     from impact.timedomain.predict import predict_timedomain
     true = _truth(racket)["rebound_tests"]["true"]
     model = results[racket].model

@@ -12,7 +12,7 @@ ratio_to_reference) and a self-contained ``index.html``.  Without
 ``difference_hi``, ``ratio_lo``, ``ratio_hi`` and ``exceeds_uncertainty`` (yes
 when the interval of the difference from the reference excludes 0), and the
 command says which differences exceed their uncertainty
-(:func:`impact.uncertainty_views.compare_uncertainty`, docs/uncertainty.rst).  Default conditions: the
+(:func:`impact.views.uncertainty.compare_uncertainty`, docs/uncertainty.rst).  Default conditions: the
 seed's figures (N_s = 56.9 N m, ball 10 m/s).
 """
 from __future__ import annotations
@@ -27,7 +27,7 @@ FILES = ("e_r_centreline.png", "e_centreline.png", "V_B_centreline.png", "sweet_
 
 
 def configure(p):
-    from impact.maps import DEFAULT_STEP_M
+    from impact.analysis.maps import DEFAULT_STEP_M
     p.add_argument("rackets", nargs="+", metavar="RACKET.h5", help="racket model files to compare")
     p.add_argument("--reference", metavar="REF.h5",
                    help="the reference racket (default: the first racket); it may be one of the rackets")
@@ -50,7 +50,7 @@ def figures(comp):
     """The comparison's figures: {file name: matplotlib Figure} (caller closes them)."""
     import matplotlib.pyplot as plt
 
-    from impact.plotting import plot_centreline, plot_face_map, round_levels
+    from impact.views.plotting import plot_centreline, plot_face_map, round_levels
 
     figs = {}
     for sym, col in (("e_r", "cor"), ("e", "rebound_power"), ("V_B", "ball_exit_speed_m_per_s")):
@@ -79,7 +79,7 @@ def figures(comp):
 
 def uncertainty_html(rows, confidence) -> str:
     """The comparison page's section on uncertainty (rows of compare_uncertainty)."""
-    from impact import html
+    from impact.views import html
     sym = {"cor": "e_r", "rebound_power": "e", "ball_exit_speed_m_per_s": "V_B", "sweet_area_m2": "sweet area"}
     cells = [{"racket": r["racket"], "location": r["location"], "quantity": sym.get(r["quantity"], r["quantity"]),
               "ratio": f"{r['ratio_lo']:.3f} to {r['ratio_hi']:.3f}", "exceeds": r["exceeds_uncertainty"]}
@@ -94,8 +94,8 @@ def uncertainty_html(rows, confidence) -> str:
 
 def index_html(comp, images, uncertainty=None) -> str:
     """The comparison page (images: {file name: data URI})."""
-    from impact import html
-    from impact.compare import LOCATION_FRACTION
+    from impact.views import html
+    from impact.analysis.compare import LOCATION_FRACTION
 
     rows = []
     for r in comp.summary:
@@ -140,9 +140,9 @@ def run(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from impact import html
+    from impact.views import html
     from impact.racket import load_racket
-    from impact.compare import SUMMARY_COLUMNS, compare_rackets
+    from impact.analysis.compare import SUMMARY_COLUMNS, compare_rackets
     from modalid.errors import InputError
     from modalid.io.table import write_table
     from modalid.outputs import OutputSet
@@ -171,7 +171,7 @@ def run(args):
     columns = list(SUMMARY_COLUMNS)
     summary = [dict(r) for r in comp.summary]
     if args.confidence is not None:
-        from impact.uncertainty_views import compare_uncertainty
+        from impact.views.uncertainty import compare_uncertainty
         from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         unc_rows, with_reps = compare_uncertainty(comp, args.confidence, step_m=args.grid_step_m)

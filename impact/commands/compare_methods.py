@@ -15,7 +15,7 @@ from impact.commands.options import add_condition_arguments, conditions_from_arg
 
 
 def configure(p):
-    from impact.timedomain.compare_methods import DEFAULT_CENTRELINE_POINTS, DEFAULT_GRID_STEP_M
+    from impact.analysis.compare_methods import DEFAULT_CENTRELINE_POINTS, DEFAULT_GRID_STEP_M
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
     p.add_argument("--centerline", type=int, default=DEFAULT_CENTRELINE_POINTS, metavar="N",
                    help=f"points along the long axis, rim to rim (default {DEFAULT_CENTRELINE_POINTS})")
@@ -32,8 +32,8 @@ def run(args):
     from pathlib import Path
 
     from impact.racket import load_racket
-    from impact.timedomain.compare_methods import compare_methods, with_beam_modes
-    from impact.timedomain.page import summary_lines, write_outputs
+    from impact.analysis.compare_methods import compare_methods, with_beam_modes
+    from impact.views.methods_page import summary_lines, write_outputs
     from modalid.errors import InputError
 
     if args.method != "approximate":

@@ -7,7 +7,7 @@ With ``--confidence C`` (a model with bootstrap replicas) the map hatches the
 uncertain sweet area -- where the quantity reaches the threshold in some
 replicas but not all -- prints the sweet area's interval, and MAP.csv gains
 ``<column>_lo``, ``<column>_hi`` and ``sweet_fraction_of_replicas``
-(:mod:`impact.uncertainty_views`, docs/uncertainty.rst).
+(:mod:`impact.views.uncertainty`, docs/uncertainty.rst).
 
 Writes MAP.png (filled contours over the head ellipse, the racket outline, the
 sweet area's contour, the sweet spots) and MAP.csv beside it (``x_m,y_m`` and
@@ -24,7 +24,7 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def configure(p):
-    from impact.maps import DEFAULT_STEP_M, MAP_QUANTITIES
+    from impact.analysis.maps import DEFAULT_STEP_M, MAP_QUANTITIES
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
     p.add_argument("--quantity", choices=MAP_QUANTITIES, default="V_B",
                    help="quantity to map (default V_B); twist and vibration: the sweet area is where they stay "
@@ -46,8 +46,8 @@ def configure(p):
 
 def map_summary(fmap) -> list[str]:
     """The lines printed by ``impact map``: the sweet area with its threshold, and the spots."""
-    from impact import html
-    from impact.plotting import LABELS
+    from impact.views import html
+    from impact.views.plotting import LABELS
 
     label, unit, scale = LABELS[fmap.quantity]
     rel = ">=" if fmap.sense == "above" else "|.| <="
@@ -71,8 +71,8 @@ def run(args):
     import matplotlib.pyplot as plt
 
     from impact.racket import load_racket
-    from impact.maps import face_map
-    from impact.plotting import plot_face_map
+    from impact.analysis.maps import face_map
+    from impact.views.plotting import plot_face_map
     import warnings
 
     import numpy as np
@@ -90,7 +90,7 @@ def run(args):
     cond = conditions_from_args(args)
     model = load_racket(args.racket)
     if args.confidence is not None:
-        from impact.uncertainty import require_replicas
+        from impact.analysis.uncertainty import require_replicas
         from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
@@ -112,14 +112,14 @@ def run(args):
     mu = None
     table = fmap.table()
     if args.confidence is not None:
-        from impact.uncertainty_views import map_uncertainty
+        from impact.views.uncertainty import map_uncertainty
         mu = map_uncertainty(fmap, model, cond, args.confidence)
         table = {**table, **mu.table(fmap.column)}
     fig, ax = plt.subplots(figsize=(5.6, 6.4))
     try:
         plot_face_map(fmap, ax=ax)
         if mu is not None:
-            from impact.uncertainty_views import draw_uncertain_area
+            from impact.views.uncertainty import draw_uncertain_area
             draw_uncertain_area(ax, fmap, mu)
         with OutputSet() as outs:
             fig.savefig(outs.add(out), dpi=130, bbox_inches="tight", format=out.suffix[1:].lower())

@@ -4,7 +4,7 @@
 [conditions] [--confidence 0.95] -o PREDICTIONS.csv``
 
 ``--confidence C`` (a model built with bootstrap replicas) appends ``<column>_lo`` and
-``<column>_hi`` after ``flags`` for the columns of :data:`impact.uncertainty.INTERVAL_COLUMNS`:
+``<column>_hi`` after ``flags`` for the columns of :data:`impact.analysis.uncertainty.INTERVAL_COLUMNS`:
 the percentile interval of the replicas, propagated jointly through the chain
 (docs/uncertainty.rst).
 
@@ -98,7 +98,7 @@ def run(args):
     model = load_racket(args.racket)
     rp = None
     if args.confidence is not None:
-        from impact.uncertainty import require_replicas
+        from impact.analysis.uncertainty import require_replicas
         from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
@@ -106,14 +106,14 @@ def run(args):
     pred = predict(model, xy, cond)
     table = pred.table()
     if args.confidence is not None:
-        from impact.uncertainty import interval_columns, predict_replicas
+        from impact.analysis.uncertainty import interval_columns, predict_replicas
         rp = predict_replicas(model, xy, cond)
         table.update(interval_columns(rp, args.confidence))       # <column>_lo / _hi after flags
     hist = []
     with OutputSet() as outs:
         write_table(outs.add(args.output), table)
         if args.history is not None:
-            from impact.timedomain.history import write_histories
+            from impact.views.timedomain_plots import write_histories
             hist = write_histories(model, xy, cond, args.history, outs=outs)
     n_out = int(pred.has_flag("outside_face").sum())
     note = f" ({n_out} outside the face)" if n_out else ""

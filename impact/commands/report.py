@@ -14,12 +14,12 @@ measured), ``scatter.png`` (predicted vs measured with the 1:1 line),
 ``centreline.png`` (predicted e along the centreline with the measurements) and
 a self-contained ``index.html`` with the RMS, the bias and the largest
 difference of each method, over all tests and by region (throat, centre, tip,
-off-axis; :func:`impact.report.regions`).
+off-axis; :func:`impact.analysis.report.regions`).
 With ``--confidence C`` (a model with bootstrap replicas) the approximate
 method's predicted e gets its percentile interval: error bars on scatter.png,
 a band on centreline.png, ``predicted_rebound_power_approximate_lo`` / ``_hi``
 in the CSV, and how many measurements fall inside
-(:func:`impact.uncertainty_views.report_uncertainty`).
+(:func:`impact.views.uncertainty.report_uncertainty`).
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def figures(rep):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from impact.plotting import plot_rebound_centreline, plot_rebound_scatter
+    from impact.views.plotting import plot_rebound_centreline, plot_rebound_scatter
 
     a, t = rep.stats("approximate"), rep.stats("timedomain")
     fig1, ax1 = plt.subplots(figsize=(5.0, 5.0))
@@ -60,15 +60,15 @@ def figures(rep):
     plot_rebound_centreline(lines, rep.tests.x_m, rep.measured, rep.tests.inbound_speed_m_per_s, on_axis, ax=ax2,
                             title=f"{rep.racket}: e along the centreline, free racket at rest "
                                   f"(solid approximate, dashed time domain)")
-    from impact.plotting import CM
+    from impact.views.plotting import CM
     for k, (s, p) in enumerate(rep.centreline["timedomain"]):
         ax2.plot(CM * np.asarray(p["x_m"]), p["rebound_power"], "--", color=f"C{k % 10}", lw=1)
     return {"scatter.png": fig1, "centreline.png": fig2}
 
 
 def index_html(rep, images) -> str:
-    from impact import html
-    from impact.report import METHODS, REGIONS
+    from impact.views import html
+    from impact.analysis.report import METHODS, REGIONS
 
     t = rep.tests
     rows = []
@@ -133,9 +133,9 @@ def run(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from impact import html
+    from impact.views import html
     from impact.racket import load_racket
-    from impact.report import read_rebound_tests, rebound_report
+    from impact.analysis.report import read_rebound_tests, rebound_report
     from modalid.errors import InputError
     from modalid.io.table import write_table
     from modalid.outputs import OutputSet
@@ -147,7 +147,7 @@ def run(args):
     check_outputs(out / f for f in FILES)
     model = load_racket(args.racket)
     if args.confidence is not None:
-        from impact.uncertainty import require_replicas
+        from impact.analysis.uncertainty import require_replicas
         from modalid.data.replicas import check_confidence
         check_confidence(args.confidence)
         require_replicas(model, file=args.racket)
@@ -157,7 +157,7 @@ def run(args):
     ru = None
     table = rep.table()
     if args.confidence is not None:
-        from impact.uncertainty_views import draw_report_intervals, report_uncertainty
+        from impact.views.uncertainty import draw_report_intervals, report_uncertainty
         ru = report_uncertainty(rep, args.confidence)
         draw_report_intervals(figs, rep, ru)
         table = {**table, "predicted_rebound_power_approximate_lo": ru.lo,

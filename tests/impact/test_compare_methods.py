@@ -13,7 +13,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_timedomain import is10_props, linear_bed, racket, stringbed  # noqa: E402
 
 from impact.cli import main  # noqa: E402
-from impact.timedomain.compare_methods import SYMBOLS, compare_methods, quantity, with_beam_modes  # noqa: E402
+from impact.analysis.compare_methods import SYMBOLS, compare_methods, quantity, with_beam_modes  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
 
@@ -103,7 +103,7 @@ def test_clamped_check_linear_spring_and_tests():
     sb = dataclasses.replace(linear_bed(3.0e4), tests={"inbound_speed_m_per_s": np.array([10.0, 20.0]),
                                                        "rebound_speed_m_per_s": np.array([9.9, 19.8]),
                                                        "contact_time_s": np.array([0.0043, 0.0044])})
-    from impact.timedomain.compare_methods import clamped_check
+    from impact.analysis.compare_methods import clamped_check
     cl = clamped_check(racket(sb), n_speeds=4)
     tc = np.pi * np.sqrt(0.057 / 3.0e4)
     np.testing.assert_allclose(cl["approximate_contact_time_s"], tc, rtol=1e-6)
@@ -114,7 +114,7 @@ def test_clamped_check_linear_spring_and_tests():
 
 
 def test_clamped_check_damped_exponential_returns_e_bg():
-    from impact.timedomain.compare_methods import clamped_check
+    from impact.analysis.compare_methods import clamped_check
     cl = clamped_check(racket(stringbed(e_bg=0.8, slope=0.002)))
     np.testing.assert_allclose(cl["timedomain_cor"], cl["e_bg"], rtol=1e-6)
     # the stiffening law integrated lasts longer than its linear-spring approximation, more so at speed

@@ -17,7 +17,8 @@ import pytest  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10_properties  # noqa: E402
 
-from impact import html, maps, plotting  # noqa: E402
+from impact.views import html, plotting
+from impact.analysis import maps  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
 
 
@@ -59,7 +60,7 @@ def _synthetic_map(quantity="V_B"):
     q = np.where(g.needed, q, np.nan)
     T = 27.0
     area = maps.sweet_area_m2(g, q, T)
-    from impact.sweetspots import SweetSpot, centre_of_percussion
+    from impact.analysis.sweetspots import SweetSpot, centre_of_percussion
     spots = (centre_of_percussion(props), SweetSpot("max_ball_exit_speed", "maximum V_B",
                                                      props.head_center_from_butt_m, 0.0, 30.0, "m/s"),
              SweetSpot("mode1_node", "node of mode 1", math.nan, math.nan, note="rigid"))

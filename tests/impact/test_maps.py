@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
-from impact import maps, sweetspots  # noqa: E402
+from impact.analysis import maps, sweetspots  # noqa: E402
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402

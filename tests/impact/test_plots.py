@@ -18,10 +18,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from impact import maps  # noqa: E402
+from impact.analysis import maps  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
-from impact.plotting import CLAMPED_LABEL, SPOT_STYLE, clamped_mask, plot_face_map, round_levels  # noqa: E402
-from impact.timedomain import plots as tdplots  # noqa: E402
+from impact.views.plotting import CLAMPED_LABEL, SPOT_STYLE, clamped_mask, plot_face_map, round_levels  # noqa: E402
+from impact.views import timedomain_plots as tdplots  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""Measured vs predicted rebound power coefficients: ``impact.report`` and ``impact report``."""
+"""Measured vs predicted rebound power coefficients: ``impact.analysis.report`` and ``impact report``."""
 from __future__ import annotations
 
 import math
@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
-from impact import report  # noqa: E402
+from impact.analysis import report  # noqa: E402
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402

@@ -79,7 +79,7 @@ def test_replica_intervals_widen_between_the_points_only():
     """With replicas all equal to the nominal model the intervals are the nominal value at the measured face
     points and open up between them."""
     from impact.conditions import Conditions
-    from impact.uncertainty import predict_replicas
+    from impact.analysis.uncertainty import predict_replicas
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from impact_test_models import default_stringbed, is10_properties, modal_from_fields
     from modalid.data import RacketModel

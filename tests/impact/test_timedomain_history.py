@@ -13,7 +13,7 @@ from test_timedomain import COND, M_B, linear_bed, one_mode, racket, stringbed  
 
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
-from impact.timedomain.history import HISTORY_COLUMNS, impact_histories  # noqa: E402
+from impact.analysis.histories import HISTORY_COLUMNS, impact_histories  # noqa: E402
 from impact.timedomain.predict import predict_timedomain  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
 

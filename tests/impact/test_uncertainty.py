@@ -26,7 +26,7 @@ from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions, Swing  # noqa: E402
 from impact.result import COLUMNS  # noqa: E402
-from impact.uncertainty import INTERVAL_COLUMNS, predict_replicas, replica_inputs  # noqa: E402
+from impact.analysis.uncertainty import INTERVAL_COLUMNS, predict_replicas, replica_inputs  # noqa: E402
 from modalid.errors import InputError  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
 from modalid.data.replicas import ModalReplicas, StringBedReplicas, percentile_interval  # noqa: E402
@@ -237,9 +237,9 @@ def test_map_shades_the_uncertain_sweet_area(files, tmp_path, capsys):
 
 
 def test_map_uncertainty_brackets_the_nominal_sweet_area(files):
-    from impact.maps import face_map
+    from impact.analysis.maps import face_map
     from impact.racket import load_racket
-    from impact.uncertainty_views import map_uncertainty
+    from impact.views.uncertainty import map_uncertainty
     model = load_racket(files[0])
     fm = face_map(model, "V_B", Conditions(), step_m=0.01, spots=False)
     mu = map_uncertainty(fm, model, Conditions())
@@ -267,8 +267,8 @@ def test_compare_says_whether_a_difference_exceeds_its_uncertainty(files, tmp_pa
 
 @pytest.mark.filterwarnings("ignore:.*has no dynamic law:modalid.errors.PhysicsWarning")
 def test_report_draws_error_bars(files, tmp_path, capsys):
-    from impact.report import read_rebound_tests, rebound_report
-    from impact.uncertainty_views import report_uncertainty
+    from impact.analysis.report import read_rebound_tests, rebound_report
+    from impact.views.uncertainty import report_uncertainty
     from modalid.io.table import write_table
     tests = tmp_path / "rebound.csv"
     write_table(tests, {"x_m": [0.45, 0.55, 0.6], "y_m": [0.0, 0.02, 0.0], "inbound_speed_m_per_s": [25.0] * 3,
@@ -304,7 +304,7 @@ def test_the_time_domain_is_evaluated_replica_by_replica():
     xy = [[0.52, 0.0]]
     rp = predict_replicas(model, xy, cond)
     assert rp.method == "timedomain" and rp.n_replicas == 3
-    from impact.uncertainty import replica_inputs, replica_model
+    from impact.analysis.uncertainty import replica_inputs, replica_model
     inputs = replica_inputs(model)
     one = predict(replica_model(model, inputs, 1), xy, cond)
     np.testing.assert_allclose(rp.columns["rebound_power"][1], one["rebound_power"], rtol=1e-12)

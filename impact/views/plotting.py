@@ -1,8 +1,8 @@
 """Plots of maps, centreline comparisons and the rebound report.
 
 Every function draws on ``ax`` (a new figure when None) and returns the axes;
-the computations live in :mod:`impact.maps`, :mod:`impact.compare` and
-:mod:`impact.report`.  Lengths are shown in cm, speeds in m/s with km/h on a
+the computations live in :mod:`impact.analysis.maps`, :mod:`impact.analysis.compare` and
+:mod:`impact.analysis.report`.  Lengths are shown in cm, speeds in m/s with km/h on a
 second axis, angles in degrees.  The racket is drawn upright: the long axis x
 (from the butt) is vertical, y across the face horizontal.
 """
@@ -137,7 +137,7 @@ def draw_racket_outline(props, ax=None, color="0.2", lw=2.0):
 
 def clamped_mask(fmap):
     """(nx, ny) bool: grid nodes whose prediction has e_r clamped to 0 (``cor_clamped``)."""
-    from impact.maps import values_on_grid
+    from impact.analysis.maps import values_on_grid
     p = fmap.prediction
     if p is None or not hasattr(p, "has_flag"):
         return np.zeros(fmap.grid.inside.shape, bool)
@@ -145,7 +145,7 @@ def clamped_mask(fmap):
 
 
 def plot_face_map(fmap, ax=None, levels=14, cmap="viridis", spots=True, colorbar=True, title=None):
-    """Filled contours of a :class:`impact.maps.FaceMap`, its sweet-area contour and its spots.
+    """Filled contours of a :class:`impact.analysis.maps.FaceMap`, its sweet-area contour and its spots.
 
     The contours fill the head ellipse exactly (clipped to it) at round levels; the
     sweet area's boundary is the thick white line at the threshold, also marked on the

@@ -375,7 +375,7 @@ class FaceMap:
     sense : str                    "above" or "below"
     sweet_area_m2 : float          area where the quantity reaches T [m^2]
     face_area_m2 : float           pi a b [m^2]
-    spots : tuple of impact.sweetspots.SweetSpot
+    spots : tuple of impact.analysis.sweetspots.SweetSpot
     conditions : impact.conditions.Conditions
     properties : modalid.data.Properties
     """
@@ -432,7 +432,7 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     refine : int
         Sub-cells per step for the sweet area.
     spots : bool
-        Also locate the sweet spots (:func:`impact.sweetspots.sweet_spots`).
+        Also locate the sweet spots (:func:`impact.analysis.sweetspots.sweet_spots`).
     progress : bool or None
         tqdm progress bar (None: only on a terminal).
     threshold_rule : str, optional
@@ -459,7 +459,7 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     area = sweet_area_m2(grid, values, T, sense, refine)
     found = ()
     if spots:
-        from impact.sweetspots import sweet_spots
+        from impact.analysis.sweetspots import sweet_spots
         found = sweet_spots(model, conditions, pred)
     return FaceMap(racket=model.name, quantity=quantity, column=column, grid=grid, values=values, prediction=pred,
                    threshold=T, threshold_rule=rule, sense=sense, sweet_area_m2=area,

@@ -1,7 +1,7 @@
 """Uncertainty in the maps, comparisons and reports (``--confidence`` of impact map / compare / report).
 
 Every function evaluates the bootstrap replicas of the models through the
-whole chain (:func:`impact.uncertainty.predict_replicas`) and summarises them
+whole chain (:func:`impact.analysis.uncertainty.predict_replicas`) and summarises them
 with percentile intervals:
 
 * :func:`map_uncertainty` -- the sweet area of every replica at the map's fixed
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from impact.uncertainty import DEFAULT_CONFIDENCE, has_replicas, predict_replicas
+from impact.analysis.uncertainty import DEFAULT_CONFIDENCE, has_replicas, predict_replicas
 from modalid.errors import InputError
 from modalid.data.replicas import check_confidence, percentile_interval
 
@@ -75,8 +75,8 @@ class MapUncertainty:
 
 
 def map_uncertainty(fmap, model, conditions, confidence=DEFAULT_CONFIDENCE) -> MapUncertainty:
-    """Replicas of ``fmap`` (an :class:`impact.maps.FaceMap`) at its own threshold."""
-    from impact.maps import reaches, sweet_area_m2, values_on_grid
+    """Replicas of ``fmap`` (an :class:`impact.analysis.maps.FaceMap`) at its own threshold."""
+    from impact.analysis.maps import reaches, sweet_area_m2, values_on_grid
 
     c = check_confidence(confidence)
     g = fmap.grid
@@ -104,12 +104,12 @@ def map_uncertainty(fmap, model, conditions, confidence=DEFAULT_CONFIDENCE) -> M
 def _replica_areas(grid, q, threshold, sense):
     """Sweet area [m^2] of every replica (rows of ``q`` at ``grid.points()``), the sub-cells computed once.
 
-    The same sum as :func:`impact.maps.sweet_area_m2` (sub-cells of DEFAULT_REFINE per step, the exact
+    The same sum as :func:`impact.analysis.maps.sweet_area_m2` (sub-cells of DEFAULT_REFINE per step, the exact
     cell areas inside the ellipse, bilinear values at their centres), for all replicas at once.
     """
     import math
 
-    from impact.maps import DEFAULT_REFINE, _subdivide, bilinear, ellipse_cell_areas, reaches, values_on_grid
+    from impact.analysis.maps import DEFAULT_REFINE, _subdivide, bilinear, ellipse_cell_areas, reaches, values_on_grid
     xs, ys = _subdivide(grid.x_m, DEFAULT_REFINE), _subdivide(grid.y_m, DEFAULT_REFINE)
     w = ellipse_cell_areas(xs, ys, grid.center_x_m, grid.semi_axis_long_m, grid.semi_axis_cross_m)
     jj, ii = np.nonzero(w > 0)
@@ -123,11 +123,11 @@ def _replica_areas(grid, q, threshold, sense):
 
 
 def draw_uncertain_area(ax, fmap, mu: MapUncertainty) -> None:
-    """Hatch the uncertain sweet area on a map drawn by :func:`impact.plotting.plot_face_map`."""
+    """Hatch the uncertain sweet area on a map drawn by :func:`impact.views.plotting.plot_face_map`."""
     import matplotlib.patches as mpatches
     from matplotlib.patches import Patch
 
-    from impact.plotting import CM
+    from impact.views.plotting import CM
     g = fmap.grid
     Y, X = np.meshgrid(g.y_m, g.x_m, indexing="xy")
     ellipse = mpatches.Ellipse((0.0, CM * g.center_x_m), 2 * CM * g.semi_axis_cross_m, 2 * CM * g.semi_axis_long_m,
@@ -152,15 +152,15 @@ def draw_uncertain_area(ax, fmap, mu: MapUncertainty) -> None:
 
 def compare_uncertainty(comp, confidence=DEFAULT_CONFIDENCE, step_m=None) -> tuple:
     """Rows (racket, location, quantity, difference, difference_lo, difference_hi, ratio_lo, ratio_hi,
-    exceeds_uncertainty) of a :class:`impact.compare.Comparison`, from the replicas of every racket.
+    exceeds_uncertainty) of a :class:`impact.analysis.compare.Comparison`, from the replicas of every racket.
 
     The difference of racket A from the reference B in replica r is A_r - B_r
     (A and B are independent rackets, so pairing replica r with replica r is a
     joint sample); it exceeds its uncertainty when its percentile interval
     excludes 0.  A racket without replicas is held at its nominal values.
     """
-    from impact.compare import COMPARED, LOCATIONS, location_points
-    from impact.maps import DEFAULT_STEP_M, grid_for, sweet_area_m2, values_on_grid
+    from impact.analysis.compare import COMPARED, LOCATIONS, location_points
+    from impact.analysis.maps import DEFAULT_STEP_M, grid_for, sweet_area_m2, values_on_grid
 
     c = check_confidence(confidence)
     with_reps = [n for n in comp.names if has_replicas(comp.models[n])]
@@ -237,8 +237,8 @@ class ReportUncertainty:
 
 
 def report_uncertainty(rep, confidence=DEFAULT_CONFIDENCE, method="approximate") -> ReportUncertainty:
-    """Percentile intervals of the predicted e of an :class:`impact.report.ReboundReport` (one method)."""
-    from impact.report import rest_conditions
+    """Percentile intervals of the predicted e of an :class:`impact.analysis.report.ReboundReport` (one method)."""
+    from impact.analysis.report import rest_conditions
 
     c = check_confidence(confidence)
     model, t = rep.model, rep.tests
@@ -274,7 +274,7 @@ def _predicted(rep, method):
 
 def draw_report_intervals(figs, rep, ru: ReportUncertainty, method="approximate") -> None:
     """Error bars on the report's scatter plot and bands on its centreline plot."""
-    from impact.plotting import CM
+    from impact.views.plotting import CM
     ax = figs["scatter.png"].axes[0]
     p = _predicted(rep, method)
     ax.errorbar(rep.measured, p, yerr=np.vstack([p - ru.lo, ru.hi - p]), fmt="none", ecolor="C0", elinewidth=1,

@@ -2,14 +2,16 @@
 
 Every function draws on ``ax`` (a new figure when None) and returns it; values
 are SI in, display units out (cm, ms, kN).  The computations live in
-:mod:`impact.timedomain.compare_methods` and :mod:`impact.timedomain.history`.
+:mod:`impact.analysis.compare_methods` and :mod:`impact.analysis.histories`.
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 from impact.timedomain.quantities import QUANTITIES, quantity
-from impact.plotting import axes, finish
+from impact.views.plotting import axes, finish
 
 CM = 100.0
 STYLE = {"approximate": dict(color="tab:blue", ls="--", label="approximate (Kawazoe)"),
@@ -32,7 +34,7 @@ def plot_centreline_methods(comparison, symbol, ax=None, title=None):
 
     Parameters
     ----------
-    comparison : impact.timedomain.compare_methods.MethodComparison
+    comparison : impact.analysis.compare_methods.MethodComparison
     symbol : "Tc", "E1/E0", "e_r", "e" or "V_B"
     """
     ax = _axes(ax)
@@ -82,7 +84,7 @@ def plot_difference_map(comparison, symbol, ax=None, title=None, cmap="RdBu_r"):
     """Time domain minus approximate of a quantity over the face (grid points), with the racket outline."""
     import matplotlib.pyplot as plt
 
-    from impact.plotting import draw_racket_outline
+    from impact.views.plotting import draw_racket_outline
 
     ax = _axes(ax, figsize=(5.0, 6.0))
     label, unit, scale = _meta(symbol)
@@ -112,7 +114,7 @@ def plot_clamped_check(clamped, ax=None, quantity="contact_time", title=None):
     Parameters
     ----------
     clamped : dict
-        :func:`impact.timedomain.compare_methods.clamped_check`.
+        :func:`impact.analysis.compare_methods.clamped_check`.
     quantity : "contact_time" or "peak_force"
     """
     ax = _axes(ax)
@@ -190,7 +192,7 @@ def plot_mode_amplitudes(modes, mode=0, ax=None, title=None, region=None):
     Parameters
     ----------
     modes : dict
-        ``history["modes"]`` of :func:`impact.timedomain.history.impact_histories`.
+        ``history["modes"]`` of :func:`impact.analysis.histories.impact_histories`.
     mode : int
         0-based mode index.
     region : "frame", "face" or None
@@ -223,7 +225,7 @@ def plot_mode_amplitudes_on_face(modes, mode=0, properties=None, axs=None):
     """Velocity amplitude of one mode at the face points, drawn on the face: approximate and
     integrated side by side on one symmetric colour scale (the seed's Fig. 5 over the head)."""
     import matplotlib.pyplot as plt
-    from impact.plotting import draw_racket_outline
+    from impact.views.plotting import draw_racket_outline
     if axs is None:
         _, axs = plt.subplots(1, 2, figsize=(7.0, 4.5))
     xy = modes["point_xy_m"]
@@ -267,3 +269,43 @@ def history_figure(history, title="", properties=None):
         plot_mode_amplitudes_on_face(modes, 0, properties, axs=[fig.add_subplot(grid[4, 0]),
                                                                 fig.add_subplot(grid[4, 1])])
     return fig
+
+
+def write_histories(racket, points, conditions, directory, after_s=None, outs=None) -> list[Path]:
+    """Write ``history_<k>.csv``, ``history_<k>.png`` (and ``history_<k>_modes.csv``) per point (all or none).
+
+    k is the point's 1-based position in ``points`` (the order of ``--at``).
+    ``outs``: an open :class:`modalid.outputs.OutputSet` to join (so that the
+    histories and the caller's other outputs appear together or not at all);
+    by default the histories are their own set.
+    """
+    import pandas as pd
+
+    from impact.analysis.histories import DEFAULT_AFTER_S, HISTORY_COLUMNS, impact_histories, mode_table
+    from modalid.outputs import OutputSet
+
+    hs = impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S if after_s is None else after_s)
+    d = Path(directory)
+    written = []
+    import contextlib
+    with (OutputSet() if outs is None else contextlib.nullcontext(outs)) as outs:
+        for h in hs:
+            k = h["index"] + 1
+            csv = d / f"history_{k}.csv"
+            df = pd.DataFrame({c: h[c] for c in HISTORY_COLUMNS})
+            df.to_csv(outs.add(csv), index=False, float_format="%.9g")
+            fig = history_figure(h, title=f"impact at x = {100 * h['x_m']:.1f} cm, y = {100 * h['y_m']:.1f} cm: "
+                                          f"Tc {1e3 * h['contact_time_s']:.2f} ms integrated, "
+                                          f"{1e3 * h['approximate_contact_time_s']:.2f} ms approximate")
+            png = d / f"history_{k}.png"
+            try:
+                fig.savefig(outs.add(png), format="png", dpi=110)
+            finally:
+                import matplotlib.pyplot as plt
+                plt.close(fig)
+            written += [csv, png]
+            if h["modes"] is not None:
+                mcsv = d / f"history_{k}_modes.csv"
+                mode_table(h["modes"]).to_csv(outs.add(mcsv), index=False, float_format="%.9g")
+                written.append(mcsv)
+    return written

@@ -3,7 +3,7 @@
 Both methods (:func:`impact.chain.predict` with ``method="approximate"`` and
 :func:`impact.timedomain.predict.predict_timedomain`) at the same points and under the
 same conditions: along the centreline, over a grid across the face, and at the
-named locations (centre, top, throat of :func:`impact.compare.location_points`).
+named locations (centre, top, throat of :func:`impact.analysis.compare.location_points`).
 Compared quantities: contact time Tc, the vibration energy ratio E1/E0, e_r, e
 and V_B.
 
@@ -45,7 +45,7 @@ class MethodComparison:
         The ball on the clamped string bed (see :func:`clamped_check`).
     histories : list of dict
         Time histories of the impacts at the named locations
-        (:func:`impact.timedomain.history.impact_histories`).
+        (:func:`impact.analysis.histories.impact_histories`).
     """
 
     racket: str
@@ -70,7 +70,7 @@ class MethodComparison:
         """
         import pandas as pd
 
-        from impact.compare import LOCATIONS
+        from impact.analysis.compare import LOCATIONS
         frames = []
         for set_name, preds in self.sets.items():
             a = preds["approximate"]
@@ -86,7 +86,7 @@ class MethodComparison:
 
     def summary(self) -> list[dict]:
         """Rows: at each named location and over the face grid (mean and largest |difference|)."""
-        from impact.compare import LOCATIONS
+        from impact.analysis.compare import LOCATIONS
         rows = []
         for sym, label, unit, scale in QUANTITIES:
             a, t = self.values("locations", sym, "approximate"), self.values("locations", sym, "timedomain")
@@ -193,10 +193,10 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
     """
     from impact.racket import load_racket
     from impact.chain import predict as predict_approx
-    from impact.compare import LOCATIONS, location_points
+    from impact.analysis.compare import LOCATIONS, location_points
     from impact.conditions import Conditions
     from impact.points import centerline, face_grid
-    from impact.timedomain.history import impact_histories
+    from impact.analysis.histories import impact_histories
     from impact.timedomain.predict import predict_timedomain
 
     model = load_racket(racket)

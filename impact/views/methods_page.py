@@ -1,5 +1,5 @@
 """Outputs of ``impact compare-methods``: the self-contained index.html, the
-CSV tables and the printed summary of a :class:`impact.timedomain.compare_methods.MethodComparison`."""
+CSV tables and the printed summary of a :class:`impact.analysis.compare_methods.MethodComparison`."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,7 +13,7 @@ SUMMARY_COLUMNS = ("quantity", "where", "approximate", "timedomain", "difference
 
 def _conditions(cmp) -> str:
     """The conditions in words, without the method (both are run)."""
-    from impact import html
+    from impact.views import html
     text = html.conditions_text(cmp.conditions, cmp.properties.grip_axis_from_butt_m)
     return text.replace(f"; {cmp.conditions.method} method", "").replace(f"{cmp.conditions.method} method", "")
 
@@ -77,8 +77,8 @@ def page_html(cmp) -> str:
     """The comparison page: summary table, centreline plots, difference maps, notes."""
     import matplotlib.pyplot as plt
 
-    from impact import html
-    from impact.timedomain.plots import plot_centreline_methods, plot_difference_map
+    from impact.views import html
+    from impact.views.timedomain_plots import plot_centreline_methods, plot_difference_map
 
     rows = []
     for r in cmp.summary():
@@ -103,8 +103,8 @@ def page_html(cmp) -> str:
         figs.append(html.figure(fig, caption=f"{label} along the centreline by both methods"))
     sections.append(("Along the centreline", "".join(figs)))
     if cmp.histories:
-        from impact.compare import LOCATIONS
-        from impact.timedomain.plots import plot_force_history, plot_mode_amplitudes
+        from impact.analysis.compare import LOCATIONS
+        from impact.views.timedomain_plots import plot_force_history, plot_mode_amplitudes
         figs = []
         for loc, h in zip(LOCATIONS, cmp.histories):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -120,7 +120,7 @@ def page_html(cmp) -> str:
         sections.append(("Force pulses and frame vibration at the centre, top and throat", "".join(figs)))
     cl = cmp.clamped
     if cl:
-        from impact.timedomain.plots import plot_clamped_check
+        from impact.views.timedomain_plots import plot_clamped_check
         figs = []
         for q, what in (("contact_time", "contact time"), ("peak_force", "peak force")):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -153,7 +153,7 @@ def page_html(cmp) -> str:
 
 def write_outputs(cmp, directory) -> list[Path]:
     """Write index.html, comparison.csv and summary.csv into ``directory`` (all or none)."""
-    from impact import html
+    from impact.views import html
     from modalid.outputs import OutputSet
 
     d = Path(directory)

@@ -224,7 +224,7 @@ def rebound_report(model, tests: ReboundTests, n_centreline=101) -> ReboundRepor
     """
     from impact.chain import predict
     from impact.racket import load_racket
-    from impact.sweetspots import centreline_points
+    from impact.analysis.sweetspots import centreline_points
 
     model = load_racket(model)
     props = model.properties

@@ -53,7 +53,7 @@ class Comparison:
     reference : str                   the reference racket's name
     centreline : dict name -> Prediction   along each racket's centreline
     locations : dict name -> Prediction    at (centre, top, throat), in that order
-    maps : dict name -> impact.maps.FaceMap   V_B maps with the common threshold
+    maps : dict name -> impact.analysis.maps.FaceMap   V_B maps with the common threshold
     threshold_m_per_s : float         the reference's V_B at its head centre [m/s]
     summary : tuple of dict           rows of :data:`SUMMARY_COLUMNS`
     conditions : impact.conditions.Conditions
@@ -101,7 +101,7 @@ def compare_rackets(models, reference=0, conditions=None, step_m=None, n_centrel
     conditions : impact.conditions.Conditions, optional
         Default: the seed's figure conditions (N_s = 56.9 N m, ball 10 m/s).
     step_m : float, optional
-        Grid step of the sweet-area maps [m] (default :data:`impact.maps.DEFAULT_STEP_M`).
+        Grid step of the sweet-area maps [m] (default :data:`impact.analysis.maps.DEFAULT_STEP_M`).
     n_centreline : int
         Points along each centreline.
 
@@ -112,8 +112,8 @@ def compare_rackets(models, reference=0, conditions=None, step_m=None, n_centrel
     from impact.chain import predict
     from impact.racket import load_racket
     from impact.conditions import Conditions
-    from impact.maps import DEFAULT_STEP_M, face_map
-    from impact.sweetspots import centreline_points
+    from impact.analysis.maps import DEFAULT_STEP_M, face_map
+    from impact.analysis.sweetspots import centreline_points
 
     models = list(models)
     if not models:

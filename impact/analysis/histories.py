@@ -26,7 +26,6 @@ velocity, each mode a damped free oscillation) on the same time step.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 
@@ -153,43 +152,3 @@ def impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S):
                     "y_m": float(xy[i, 1]), "contact_time_s": tc, "approximate_contact_time_s": ta,
                     "index": int(index[i]), "modes": modes})
     return out
-
-
-def write_histories(racket, points, conditions, directory, after_s=DEFAULT_AFTER_S, outs=None) -> list[Path]:
-    """Write ``history_<k>.csv``, ``history_<k>.png`` (and ``history_<k>_modes.csv``) per point (all or none).
-
-    k is the point's 1-based position in ``points`` (the order of ``--at``).
-    ``outs``: an open :class:`modalid.outputs.OutputSet` to join (so that the
-    histories and the caller's other outputs appear together or not at all);
-    by default the histories are their own set.
-    """
-    import pandas as pd
-
-    from impact.timedomain.plots import history_figure
-    from modalid.outputs import OutputSet
-
-    hs = impact_histories(racket, points, conditions, after_s=after_s)
-    d = Path(directory)
-    written = []
-    import contextlib
-    with (OutputSet() if outs is None else contextlib.nullcontext(outs)) as outs:
-        for h in hs:
-            k = h["index"] + 1
-            csv = d / f"history_{k}.csv"
-            df = pd.DataFrame({c: h[c] for c in HISTORY_COLUMNS})
-            df.to_csv(outs.add(csv), index=False, float_format="%.9g")
-            fig = history_figure(h, title=f"impact at x = {100 * h['x_m']:.1f} cm, y = {100 * h['y_m']:.1f} cm: "
-                                          f"Tc {1e3 * h['contact_time_s']:.2f} ms integrated, "
-                                          f"{1e3 * h['approximate_contact_time_s']:.2f} ms approximate")
-            png = d / f"history_{k}.png"
-            try:
-                fig.savefig(outs.add(png), format="png", dpi=110)
-            finally:
-                import matplotlib.pyplot as plt
-                plt.close(fig)
-            written += [csv, png]
-            if h["modes"] is not None:
-                mcsv = d / f"history_{k}_modes.csv"
-                mode_table(h["modes"]).to_csv(outs.add(mcsv), index=False, float_format="%.9g")
-                written.append(mcsv)
-    return written
