@@ -11,7 +11,7 @@ throat: contact time, E1/E0, e_r, e and V_B side by side.  Writes
 """
 from __future__ import annotations
 
-from impact.commands.options import add_condition_arguments, conditions_from_args
+from impact.commands.options import add_condition_arguments, conditions_from_args, output_folder
 
 
 def configure(p):
@@ -29,8 +29,6 @@ def configure(p):
 
 
 def run(args):
-    from pathlib import Path
-
     from impact.racket import load_racket
     from impact.analysis.compare_methods import compare_methods, with_beam_modes
     from impact.views.methods_page import summary_lines, write_outputs
@@ -46,11 +44,7 @@ def run(args):
     if args.beam_modes_hz is not None:
         from modalid.ranges import check
         check("natural_frequency_hz", args.beam_modes_hz, place="option --beam-modes-hz")
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", file=out)
-    from modalid.outputs import check_outputs
-    check_outputs(out / f for f in ("index.html", "comparison.csv", "summary.csv"))
+    out = output_folder(args.output, ("index.html", "comparison.csv", "summary.csv"))
     model = load_racket(args.racket)
     if args.beam_modes_hz is not None:
         model = with_beam_modes(model, args.beam_modes_hz)

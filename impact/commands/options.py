@@ -86,3 +86,20 @@ def conditions_from_args(args) -> Conditions:
     except InputError as exc:
         place = names.get(exc.place, exc.place)
         raise InputError(exc.problem, place=f"option {place}") from None
+
+
+def output_folder(path, files, place="option -o"):
+    """The output folder ``path`` of a command writing ``files`` into it, checked before any work.
+
+    Refuses in one line a path that exists and is not a folder, and any of the files that the
+    toolkit may not replace (:func:`modalid.outputs.check_outputs`).
+    """
+    from pathlib import Path
+
+    from modalid.errors import InputError
+    from modalid.outputs import check_outputs
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", file=out, place=place)
+    check_outputs(out / f for f in files)
+    return out

@@ -5,7 +5,7 @@
 REBOUND.csv has columns ``x_m,y_m,inbound_speed_m_per_s,rebound_speed_m_per_s``
 (a ball shot at a free racket at rest); e_measured = rebound / inbound.  Both
 methods predict e at the same point and ball speed with racket speed 0: the
-approximate method (the seed's string-bed law) and the time domain (the string
+approximate method (Kawazoe's string-bed law) and the time domain (the string
 bed's dynamic law).  Writes into DIR: ``rebound_report.csv`` (x_m, y_m,
 inbound_speed_m_per_s, measured_rebound_power,
 predicted_rebound_power_approximate, predicted_rebound_power_timedomain,
@@ -23,10 +23,7 @@ in the CSV, and how many measurements fall inside
 """
 from __future__ import annotations
 
-from pathlib import Path
-
-FILES = ("rebound_report.csv", "scatter.png", "centreline.png", "index.html")
-
+from impact.commands.options import output_folder
 
 def configure(p):
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
@@ -37,114 +34,15 @@ def configure(p):
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
 
 
-LABELS = {"approximate": "approximate", "timedomain": "time domain"}
-
-
-def figures(rep):
-    """{file name: Figure} of the report (the caller closes them)."""
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from impact.views.plotting import plot_rebound_centreline, plot_rebound_scatter
-
-    a, t = rep.stats("approximate"), rep.stats("timedomain")
-    fig1, ax1 = plt.subplots(figsize=(5.0, 5.0))
-    plot_rebound_scatter(rep.measured, rep.predicted["approximate"], ax=ax1,
-                         title=f"{rep.racket}: RMS difference {a['rms']:.3f} approximate, {t['rms']:.3f} time domain")
-    ax1.plot(rep.measured, rep.predicted["timedomain"], "s", color="C1", mfc="none", label="time domain")
-    ax1.lines[0].set_label("approximate")
-    ax1.legend(fontsize=8)
-    fig2, ax2 = plt.subplots(figsize=(6.8, 4.4))
-    lines = [(s, p["x_m"], p["rebound_power"]) for s, p in rep.centreline["approximate"]]
-    on_axis = np.abs(rep.tests.y_m) < 1e-9
-    plot_rebound_centreline(lines, rep.tests.x_m, rep.measured, rep.tests.inbound_speed_m_per_s, on_axis, ax=ax2,
-                            title=f"{rep.racket}: e along the centreline, free racket at rest "
-                                  f"(solid approximate, dashed time domain)")
-    from impact.views.plotting import CM
-    for k, (s, p) in enumerate(rep.centreline["timedomain"]):
-        ax2.plot(CM * np.asarray(p["x_m"]), p["rebound_power"], "--", color=f"C{k % 10}", lw=1)
-    return {"scatter.png": fig1, "centreline.png": fig2}
-
-
-def index_html(rep, images) -> str:
-    from impact.views import html
-    from impact.analysis.report import METHODS, REGIONS
-
-    t = rep.tests
-    rows = []
-    d = {m: rep.difference(m) for m in METHODS}
-    for i in range(len(t)):
-        flags = sorted(set(rep.flags["approximate"][i]) | set(rep.flags["timedomain"][i]))
-        rows.append({"line": str(int(t.line[i])), "x": html.length(t.x_m[i]), "y": html.length(t.y_m[i]),
-                     "region": rep.region[i], "v": html.speed(t.inbound_speed_m_per_s[i]),
-                     "m": f"{rep.measured[i]:.4f}", "pa": f"{rep.predicted['approximate'][i]:.4f}",
-                     "pt": f"{rep.predicted['timedomain'][i]:.4f}", "da": f"{d['approximate'][i]:+.4f}",
-                     "dt": f"{d['timedomain'][i]:+.4f}", "flags": ";".join(flags)})
-
-    def fmt(v, signed=True):
-        return "-" if v != v else (f"{v:+.4f}" if signed else f"{v:.4f}")
-
-    stats_rows = []
-    for where in ("all tests",) + REGIONS:
-        row = {"where": where}
-        for m in METHODS:
-            st = rep.stats(m, None if where == "all tests" else where)
-            row["n"] = str(st["n"])
-            row[f"rms_{m}"] = fmt(st["rms"], False)
-            row[f"bias_{m}"] = fmt(st["bias"])
-            row[f"max_{m}"] = fmt(st["largest"])
-        stats_rows.append(row)
-    keys = ["where", "n"] + [f"{q}_{m}" for m in METHODS for q in ("rms", "bias", "max")]
-    heads = ["region", "tests"] + [f"{q} ({LABELS[m]})" for m in METHODS
-                                   for q in ("RMS difference", "bias", "largest difference")]
-    items = [f"tests: {len(t)} from {t.path}"]
-    for m in METHODS:
-        st = rep.stats(m)
-        k = st["index"]
-        items.append(f"{LABELS[m]}: RMS difference (predicted - measured) {st['rms']:.4f}, bias {st['bias']:+.4f}, "
-                     f"largest difference {st['largest']:+.4f} at x = {html.length(t.x_m[k])}, "
-                     f"y = {html.length(t.y_m[k])}, ball {html.speed(t.inbound_speed_m_per_s[k])} "
-                     f"(line {int(t.line[k])})")
-
-    def img(name, caption):
-        return f'<figure><img src="{images[name]}" alt="{html.escape(caption)}"><figcaption>' \
-               f'{html.escape(caption)}</figcaption></figure>'
-    sections = [
-        (None, html.paragraph(
-            f"Racket {rep.racket}: rebound power coefficients measured on the free racket at rest "
-            f"(e = rebound speed / inbound speed) against both methods' predictions at the same point and ball "
-            f"speed (racket speed 0, free racket): the approximate method on the seed's string-bed law and the "
-            f"time domain on the string bed's dynamic law.")),
-        ("Agreement", html.items(items)
-         + html.table(stats_rows, keys, heads, set())),
-        ("Figures", img("scatter.png", "predicted vs measured e; dashed: 1:1")
-         + img("centreline.png", "predicted e along the long axis with the measurements")),
-        ("Tests (rebound_report.csv)",
-         html.table(rows, ["line", "x", "y", "region", "v", "m", "pa", "pt", "da", "dt", "flags"],
-                    ["line", "x from the butt", "y", "region", "inbound speed", "measured e",
-                     "predicted e (approximate)", "predicted e (time domain)", "difference (approximate)",
-                     "difference (time domain)", "flags"], {"flags", "region"})),
-    ]
-    return html.page(f"Rebound report: {rep.racket}", sections)
-
-
 def run(args):
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from impact.views import html
-    from impact.racket import load_racket
     from impact.analysis.report import read_rebound_tests, rebound_report
-    from modalid.errors import InputError
-    from modalid.io.table import write_table
-    from modalid.outputs import OutputSet
+    from impact.racket import load_racket
+    from impact.views.report_page import FILES, LABELS, figures, write_outputs
 
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", file=out, place="option -o")
-    from modalid.outputs import check_outputs
-    check_outputs(out / f for f in FILES)
+    out = output_folder(args.output, FILES)
     model = load_racket(args.racket)
     if args.confidence is not None:
         from impact.analysis.uncertainty import require_replicas
@@ -162,17 +60,7 @@ def run(args):
         draw_report_intervals(figs, rep, ru)
         table = {**table, "predicted_rebound_power_approximate_lo": ru.lo,
                  "predicted_rebound_power_approximate_hi": ru.hi}
-    try:
-        pngs = {name: html.png_bytes(f, dpi=120) for name, f in figs.items()}
-        images = {name: html.data_uri(b) for name, b in pngs.items()}
-        with OutputSet() as outs:
-            write_table(outs.add(out / "rebound_report.csv"), table)
-            for name, png in pngs.items():
-                outs.add(out / name).write_bytes(png)
-            html.write_page(outs.add(out / "index.html"), index_html(rep, images))
-    finally:
-        for f in figs.values():
-            plt.close(f)
+    write_outputs(rep, out, table, figs)
     print(f"{rep.racket}: {len(tests)} rebound test(s); difference of e (predicted - measured):")
     for m in ("approximate", "timedomain"):
         st = rep.stats(m)
