@@ -74,8 +74,12 @@ def imports_of(name: str, path: Path, known) -> list[tuple[str, int]]:
     """The project's modules ``name`` imports, with line numbers (module level and inside functions)."""
     tree = ast.parse(path.read_text(), filename=str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    handoff = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and f.name == "plot"
+               for n in ast.walk(f) if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("impact.views")}
     out = []
     for node in ast.walk(tree):
+        if id(node) in handoff:         # a result's plot() hands itself to its view
+            continue
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):

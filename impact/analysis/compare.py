@@ -73,6 +73,12 @@ class Comparison:
     def value(self, name, location, column) -> float:
         return float(self.locations[name][column][LOCATIONS.index(location)])
 
+    def plot(self) -> dict:
+        """The comparison's figures, {file name: Figure}: centreline curves and sweet areas
+        (:func:`impact.views.compare_page.figures`; the caller closes them)."""
+        from impact.views.compare_page import figures
+        return figures(self)
+
 
 def _unique_names(models):
     names, seen = [], {}

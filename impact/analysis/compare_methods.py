@@ -60,6 +60,15 @@ class MethodComparison:
     def values(self, set_name, symbol, method) -> np.ndarray:
         return quantity(self.sets[set_name][method], symbol)
 
+    def plot(self, symbol="V_B", what="centreline", ax=None):
+        """Draw one quantity by both methods: ``what`` = "centreline" (both curves) or "difference"
+        (the map of time domain - approximate); the Axes (:mod:`impact.views.timedomain_plots`)."""
+        from impact.views.timedomain_plots import plot_centreline_methods, plot_difference_map
+        if what not in ("centreline", "difference"):
+            raise ValueError(f"what must be 'centreline' or 'difference', got {what!r}")
+        draw = plot_centreline_methods if what == "centreline" else plot_difference_map
+        return draw(self, symbol, ax=ax)
+
     def table(self):
         """Every point of every set: x, y, and each quantity by both methods and their difference.
 

@@ -404,6 +404,11 @@ class FaceMap:
         p = self.prediction
         return {"x_m": p["x_m"], "y_m": p["y_m"], self.column: p[self.column]}
 
+    def plot(self, ax=None, **kw):
+        """Draw the map with its sweet area and spots (:func:`impact.views.plotting.plot_face_map`); the Axes."""
+        from impact.views.plotting import plot_face_map
+        return plot_face_map(self, ax=ax, **kw)
+
 
 def values_on_grid(grid: MapGrid, column_values) -> np.ndarray:
     """Scatter values at ``grid.points()`` back onto the (ny, nx) node array (NaN elsewhere)."""

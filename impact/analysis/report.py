@@ -191,6 +191,12 @@ class ReboundReport:
             cols[f"difference_{m}"] = self.difference(m)
         return cols
 
+    def plot(self) -> dict:
+        """The report's figures, {file name: Figure}: predicted vs measured, e along the centreline
+        (:func:`impact.views.report_page.figures`; the caller closes them)."""
+        from impact.views.report_page import figures
+        return figures(self)
+
 
 def line_speeds(speeds, rel_gap=0.05) -> tuple:
     """Ball speeds of the centreline curves.

@@ -281,6 +281,17 @@ class StringBedFit:
     settings: dict = field(default_factory=dict)
     timedomain_fit: DynamicFit | None = None
 
+    def plot(self, what="e_bg", ax=None):
+        """Draw one diagnostic of the fit (:mod:`modalid.stringbed.plots`): ``what`` = "e_bg",
+        "force_stiffness", "static" or "timedomain_law" (this one on two axes); the Axes."""
+        from modalid.stringbed import plots
+        draw = {"e_bg": plots.plot_e_bg, "force_stiffness": plots.plot_force_stiffness, "static": plots.plot_static}
+        if what == "timedomain_law":
+            return plots.plot_timedomain_law(self, axes=ax)
+        if what not in draw:
+            raise ValueError(f"what must be one of {sorted(draw) + ['timedomain_law']}, got {what!r}")
+        return draw[what](self, ax=ax)
+
     def fit_quality(self) -> dict:
         """JSON-ready numbers for the provenance group."""
         q = {"n_cor_tests": len(self.cor), "n_contact_times": int(self.cor.has_contact_time.sum()),

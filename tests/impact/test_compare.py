@@ -115,3 +115,26 @@ def test_impact_compare_refusals_leave_no_folder(tmp_path, capsys):
     assert main(["compare", str(a), "--reference", str(tmp_path / "missing.h5"), "-o", str(out)]) == 2
     assert "missing.h5" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_comparison_plot_draws_every_racket_s_centreline():
+    """Comparison.plot() hands itself to its view: one curve per racket with the predicted values."""
+    import matplotlib.pyplot as plt
+    comp = compare.compare_rackets([is10(), light()], reference=0, step_m=STEP, n_centreline=11)
+    figs = comp.plot()
+    try:
+        assert set(figs) == {"e_r_centreline.png", "e_centreline.png", "V_B_centreline.png", "sweet_areas.png"}
+        lines = [ln for ln in figs["V_B_centreline.png"].axes[0].get_lines() if len(ln.get_ydata()) == 11]
+        drawn = sorted(np.asarray(ln.get_ydata(), float).tolist() for ln in lines)
+        want = sorted(np.asarray(comp.centreline[n]["ball_exit_speed_m_per_s"], float).tolist() for n in comp.names)
+        np.testing.assert_allclose(drawn, want, rtol=1e-12)
+        assert len(figs["sweet_areas.png"].axes) >= len(comp.names)     # one map per racket (+ colour bar)
+    finally:
+        for f in figs.values():
+            plt.close(f)
+
+
+def test_face_map_plot_returns_its_axes_with_the_map():
+    fm = maps.face_map(is10(), "V_B", step_m=STEP, spots=False)
+    ax = fm.plot()
+    assert ax.collections, "the map is drawn as filled contours"

@@ -124,3 +124,14 @@ def test_clamped_check_damped_exponential_returns_e_bg():
 
 def test_properties_are_the_racket_s(beam_cmp):
     assert beam_cmp.properties.mass_kg == is10_props().mass_kg
+
+
+def test_method_comparison_plot_draws_both_methods(beam_cmp):
+    """MethodComparison.plot(): both methods' centreline curves, and a refusal of an unknown view."""
+    ax = beam_cmp.plot("V_B")
+    ys = [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines() if len(ln.get_ydata()) == 9]
+    for method in ("approximate", "timedomain"):
+        want = beam_cmp.values("centreline", "V_B", method)
+        assert any(np.allclose(y, want, rtol=1e-9) for y in ys), method
+    with pytest.raises(ValueError, match="centreline"):
+        beam_cmp.plot("V_B", what="sideways")

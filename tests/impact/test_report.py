@@ -146,3 +146,23 @@ def test_impact_report_refusals_write_nothing(tmp_path, capsys, body, message):
 def test_centreline_curves_group_shots_at_one_nominal_speed():
     assert report.line_speeds([29.8, 30.3, 30.0, 20.1, 19.9]) == pytest.approx((20.0, 30.0333333333))
     assert report.line_speeds([10, 20, 30, 40, 50, 60]) == (10.0, 35.0, 60.0)
+
+
+def test_report_plot_draws_the_predicted_against_the_measured(tmp_path):
+    """ReboundReport.plot(): the scatter holds (measured, predicted) of both methods."""
+    import matplotlib.pyplot as plt
+    model = flexible()
+    e_true = at_rest(model, POINTS, SPEEDS)
+    csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e_true - OFFSETS) * SPEEDS)
+    rep = report.rebound_report(model, report.read_rebound_tests(csv, model.properties), n_centreline=11)
+    figs = rep.plot()
+    try:
+        assert set(figs) == {"scatter.png", "centreline.png"}
+        pts = {(round(float(x), 12), round(float(y), 12)) for ln in figs["scatter.png"].axes[0].get_lines()
+               for x, y in zip(ln.get_xdata(), ln.get_ydata())}
+        for m in ("approximate", "timedomain"):
+            for x, y in zip(rep.measured, rep.predicted[m]):
+                assert (round(float(x), 12), round(float(y), 12)) in pts
+    finally:
+        for f in figs.values():
+            plt.close(f)

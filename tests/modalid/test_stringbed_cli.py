@@ -286,3 +286,17 @@ def test_plot_functions_draw_the_fit_on_the_given_axes():
     pts = [ln for ln in axes[2].get_lines() if ln.get_label() == "ball (static)"][0]
     assert len(pts.get_xdata()) == int(fit.static.mask("ball").sum())
     plt.close(fig)
+
+
+def test_stringbed_fit_plot_draws_every_cor_test():
+    """StringBedFit.plot(): the e_BG diagnostic holds every COR test at its speed and e_BG."""
+    import matplotlib.pyplot as plt
+    fit = identify_stringbed(read_cor_tests(COR), read_static_tests(STATIC), ball_mass_kg=0.058, timedomain_law=False)
+    ax = fit.plot("e_bg")
+    pts = np.concatenate([np.c_[ln.get_xdata(), ln.get_ydata()] for ln in ax.get_lines()
+                          if ln.get_linestyle() == "None"])
+    want = np.c_[fit.cor.inbound_speed_m_per_s, fit.cor.e_bg]
+    assert all(np.any(np.all(np.isclose(pts, w, rtol=1e-12), axis=1)) for w in want)
+    assert fit.plot("static", ax=plt.subplots()[1]).get_lines()
+    with pytest.raises(ValueError, match="e_bg"):
+        fit.plot("sideways")
