@@ -2,7 +2,7 @@
 
 ``add_condition_arguments(parser)`` adds::
 
-    --ball-speed-m-per-s V          incoming ball speed (default 10, the seed's figures)
+    --ball-speed-m-per-s V          incoming ball speed (default 10, Kawazoe's Figs. 9-11)
     --racket-speed-m-per-s V        racket speed at the impact point, or
     --torque-n-m N                  the swing model's shoulder torque (default 56.9)
       [--arm-inertia-kg-m2 I] [--shoulder-to-grip-m L] [--grip-axis-m X]
@@ -41,7 +41,7 @@ def add_condition_arguments(parser) -> None:
     speed.add_argument("--racket-speed-m-per-s", type=_number, default=None, metavar="V",
                        help="racket speed at the impact point toward the ball, >= 0 (default: the swing model)")
     speed.add_argument("--torque-n-m", type=_number, default=None, metavar="N",
-                       help=f"swing model: shoulder torque N_s (default {SEED_TORQUE_N_M:g}, the seed's figures)")
+                       help=f"swing model: shoulder torque N_s (default {SEED_TORQUE_N_M:g}, Kawazoe's Figs. 9-11)")
     g.add_argument("--arm-inertia-kg-m2", type=_number, default=None, metavar="I",
                    help=f"swing model: arm inertia about the shoulder (default {DEFAULT_ARM_INERTIA_KG_M2:g})")
     g.add_argument("--shoulder-to-grip-m", type=_number, default=None, metavar="L",

@@ -105,7 +105,7 @@ def contact_law(model, warn: bool = True) -> ContactLaw:
 
         from modalid.errors import PhysicsWarning
         warnings.warn(f"{model.name}: the string bed has no dynamic law, so the time domain runs on its elastic "
-                      f"(seed) law with damping calibrated to e_BG, whose integrated contact times are not the "
+                      f"(Kawazoe) law with damping calibrated to e_BG, whose integrated contact times are not the "
                       f"measured ones; fit one with 'modalid stringbed COR.csv' (contact times needed) and rebuild "
                       f"the model", PhysicsWarning, stacklevel=3)
     return ContactLaw(law=sb.law, params=dict(sb.params))

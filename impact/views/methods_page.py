@@ -43,7 +43,7 @@ def clamped_text(cl) -> str:
     else:
         dev = float(np.nanmax(np.abs(cl["timedomain_cor"] / cl["e_bg"] - 1.0)))
         text = ("The string bed's own test (frame clamped, M_r infinite). The model has no dynamic law: the time "
-                "domain runs on the seed's law with damping calibrated to e_BG, which it returns by construction "
+                "domain runs on Kawazoe's law with damping calibrated to e_BG, which it returns by construction "
                 f"(largest relative deviation {dev:.1e}). ")
     tc = cl.get("test_contact_time_s")
     if tc is not None and np.any(np.isfinite(tc)):
@@ -92,7 +92,7 @@ def page_html(cmp) -> str:
         "The approximate method is Kawazoe's (linear spring of the stiffness at the mean force, half-sine force "
         "on the rigid reduced mass, vibration energy from the pulse spectrum). The time-domain method integrates "
         "the ball on the string bed's dynamic law (restoring force + hysteresis term fitted by integrating the COR "
-        "tests; without one, the seed's law with damping calibrated to e_BG) against the racket's rigid body and "
+        "tests; without one, Kawazoe's law with damping calibrated to e_BG) against the racket's rigid body and "
         "modes until the force returns to zero."
         + (" This racket has no modes: the frame is rigid in both methods." if cmp.rigid else "")))]
     sections.append(("Summary", html.table(rows, cols, text_columns={"quantity", "where"})))
@@ -110,13 +110,13 @@ def page_html(cmp) -> str:
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
             plot_force_history(h, ax=ax, title=f"{loc} (x = {100 * h['x_m']:.1f} cm)")
             figs.append(html.figure(fig, caption=f"Contact force at the {loc}: integrated, and the approximate "
-                                                 "method's half-sine (the seed's Fig. 4)"))
+                                                 "method's half-sine (Kawazoe, Fig. 4)"))
         for loc, h in zip(LOCATIONS, cmp.histories):
             if h.get("modes") is not None:
                 fig, ax = plt.subplots(figsize=(6.4, 4.2))
                 plot_mode_amplitudes(h["modes"], 0, ax=ax, title=f"impact at the {loc}")
                 figs.append(html.figure(fig, caption=f"Mode 1 velocity amplitude at the model points after an "
-                                                     f"impact at the {loc}, both methods (the seed's Fig. 5)"))
+                                                     f"impact at the {loc}, both methods (Kawazoe, Fig. 5)"))
         sections.append(("Force pulses and frame vibration at the centre, top and throat", "".join(figs)))
     cl = cmp.clamped
     if cl:

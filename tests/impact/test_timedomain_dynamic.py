@@ -96,7 +96,7 @@ def test_kelvin_voigt_law_lets_go_of_the_ball_with_strain_left():
 def test_model_without_dynamic_law_warns_and_runs_on_its_elastic_law():
     props = is10_properties()
     model = RacketModel(name="old", properties=props, stringbed=default_stringbed())
-    with pytest.warns(PhysicsWarning, match="has no dynamic law.*elastic \\(seed\\) law"):
+    with pytest.warns(PhysicsWarning, match="has no dynamic law.*elastic \\(Kawazoe\\) law"):
         p = predict_timedomain(model, [[props.head_center_from_butt_m, 0.0]], Conditions(ball_speed_m_per_s=20.0))
     assert np.isfinite(p["rebound_power"][0])
 
