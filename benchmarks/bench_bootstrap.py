@@ -88,8 +88,8 @@ def timing(n_full: int) -> None:
 
 
 def coverage(trials: int, hits: int, replicas: int) -> None:
-    sys.path.insert(0, str(REPO / "tests" / "modalid"))
-    from bootstrap_truth import BAND, FREQ_HZ, SB_TRUTH, TRUTH, XY, campaign, racket
+    sys.path.insert(0, str(REPO))          # a script: the repository is the import root of tests/ and sample_data/
+    from tests.support.bootstrap_truth import BAND, FREQ_HZ, SB_TRUTH, TRUTH, XY, campaign, racket
 
     from impact.chain import predict
     from impact.conditions import Conditions
@@ -177,11 +177,11 @@ def _seed_way_string_bed_tests(gen, folder, alpha, beta, e_bg, seed):
 
 
 def hidden(seeds, replicas) -> None:
-    sys.path.insert(0, str(SAMPLE))
+    sys.path.insert(0, str(REPO))
     import tomllib
 
-    import generate as gen
-    import racket_truth as rt
+    from sample_data import generate as gen
+    from sample_data import racket_truth as rt
 
     from impact.chain import predict
     from impact.conditions import Conditions

@@ -90,8 +90,8 @@ def make_data(path, seed=7):
 
 def make_racket(path):
     """The racket set (module docstring) as .npz, the hammer roving (H rows: hammer points, one accelerometer)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "modalid"))
-    from racket_sets import EOS, racket_set
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))     # the repository: tests.support
+    from tests.support.racket_sets import EOS, racket_set
     s, truth = racket_set(EOS, n_face=48, n_frame=11)
     j = len(s.input_point_id) - 1                          # the accelerometer point is the last hammer point
     np.savez(path, f=s.frequency_hz, H=s.frf[:, 0, :].T, fn=truth["frequency_hz"], zeta=truth["damping_ratio"],

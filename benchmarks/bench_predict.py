@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "impact"))
-from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))     # the repository: tests.support
+from tests.support.impact_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
 from impact import Conditions, contact, restitution, stability, swing, vibration  # noqa: E402
 from impact.chain import predict  # noqa: E402

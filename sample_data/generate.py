@@ -43,9 +43,10 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+if not __package__:      # run as a script (python sample_data/x.py): the repository is the import root
+    sys.path.insert(0, str(HERE.parent))
 
-import racket_truth as rt  # noqa: E402
+from sample_data import racket_truth as rt  # noqa: E402
 
 BALL_MASS_KG = 0.057
 SAMPLE_RATE_HZ = 4096.0

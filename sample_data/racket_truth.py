@@ -109,13 +109,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import linalg, optimize
 
-from beam_fe import bending_matrices as _bending_matrices  # noqa: E402,F401
-from beam_fe import eig as _eig  # noqa: F401
-from beam_fe import hermite_interp as _hermite_interp
-from beam_fe import linear_interp as _linear_interp
-from beam_fe import point_mass_matrices as _point_mass_matrices
-from beam_fe import torsion_matrices as _torsion_matrices
-from contact_truth import FORCE_REF_N, BallContact, Impact, clamped_tests, integrate_impacts  # noqa: F401
+from sample_data.beam_fe import bending_matrices as _bending_matrices  # noqa: E402,F401
+from sample_data.beam_fe import eig as _eig  # noqa: F401
+from sample_data.beam_fe import hermite_interp as _hermite_interp
+from sample_data.beam_fe import linear_interp as _linear_interp
+from sample_data.beam_fe import point_mass_matrices as _point_mass_matrices
+from sample_data.beam_fe import torsion_matrices as _torsion_matrices
+from sample_data.contact_truth import FORCE_REF_N, BallContact, Impact, clamped_tests, integrate_impacts  # noqa: F401
 
 N_ELEMENTS = 56
 R0_M = 0.012               # radius of gyration of the shaft section about x [m]

@@ -27,10 +27,11 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+if not __package__:      # run as a script (python sample_data/x.py): the repository is the import root
+    sys.path.insert(0, str(HERE.parent))
 
-import generate as gen  # noqa: E402
-import racket_truth as rt  # noqa: E402
+from sample_data import generate as gen  # noqa: E402
+from sample_data import racket_truth as rt  # noqa: E402
 
 SPEEDS_M_PER_S = np.linspace(16.0, 35.0, 12)
 

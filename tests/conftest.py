@@ -24,25 +24,9 @@ SAMPLE = REPO / "sample_data"
 
 
 # Tests whose results go through LAPACK/BLAS or long floating-point sums (identification,
-# eigen-solutions, FRF estimation, least-squares fits, integration): marked ``numerics`` so
-# that .ci/run runs them again under a second OpenBLAS core type (OPENBLAS_CORETYPE).
-NUMERICS = (
-    "test_sample_data.py", "test_end_to_end.py",
-    "modalid/test_identify.py", "modalid/test_poles.py", "modalid/test_residues.py",
-    "modalid/test_stabilization.py", "modalid/test_fit_cli.py", "modalid/test_frf.py", "modalid/test_hits.py",
-    "modalid/test_hits_safety.py",
-    "modalid/test_stringbed_core.py", "modalid/test_stringbed_cli.py",
-    "impact/test_independent_reference.py", "impact/test_timedomain.py", "impact/test_timedomain_model.py",
-    "impact/test_statespace.py", "impact/test_vibration.py", "impact/test_chain.py",
-    "impact/test_compare_methods.py",
-)
-
-
-def pytest_collection_modifyitems(config, items):
-    for item in items:
-        rel = Path(str(item.fspath)).resolve().relative_to(REPO / "tests").as_posix()
-        if rel in NUMERICS:
-            item.add_marker(pytest.mark.numerics)
+# eigen-solutions, FRF estimation, least-squares fits, integration) carry ``pytestmark =
+# pytest.mark.numerics`` in their module, so that .ci/run runs them again under a second OpenBLAS
+# core type (OPENBLAS_CORETYPE).
 
 
 @pytest.fixture(autouse=True, scope="session")

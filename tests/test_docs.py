@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import sys
 from pathlib import Path
 
 import pytest
@@ -25,7 +24,14 @@ STEP = re.compile(r"docs/(equations|identification)\.rst,? §\s*(\d+)(?:\s*[-–
 OUTSIDE = re.compile(r"\b(DESIGN\.md|REFERENCES\.md|WORKED_EXAMPLE\.md|DESIGN\s+§?\s*\d|shared/(seed|real_data))")
 HEADING = re.compile(r"^§(\d+)[.:]?\s+\S")
 
-sys.path.insert(0, str(DOCS / "_ext"))
+
+def _docs_extension(name):
+    """A module of docs/_ext (Sphinx loads them from there; they are not a package of the toolkit)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(f"docs_ext_{name}", DOCS / "_ext" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def _citing_files():
@@ -125,7 +131,7 @@ def test_the_predictions_page_lists_the_columns_in_order():
 def test_command_reference_covers_every_option(prog):
     """docs/commands.rst is generated from the parsers; every option string of every
     subcommand must appear in what the directive renders, under that command's section."""
-    import cliref
+    cliref = _docs_extension("cliref")
     text = cliref.reference_text(prog)
     subs = cliref.subparsers(prog)
     from importlib import import_module
@@ -155,7 +161,7 @@ def test_commands_page_uses_the_generator_for_both_programs():
 # --------------------------------------------------------------------------- the docstring hook
 
 def test_plaindoc_escapes_bars_but_not_literals_math_or_tables():
-    from plaindoc import plain_lines
+    plain_lines = _docs_extension("plaindoc").plain_lines
     src = ["Spectrum |S(f)| [N s], ``|x|`` and :math:`|y|`.",
            "",
            ".. math::",
@@ -173,7 +179,7 @@ def test_plaindoc_escapes_bars_but_not_literals_math_or_tables():
 
 
 def test_plaindoc_column_tables_and_underlines():
-    from plaindoc import plain_lines
+    plain_lines = _docs_extension("plaindoc").plain_lines
     src = ["Columns", "---", "``time_s``   from contact [s]",
            "             continued", "``f`` force [N]", "After."]
     out = plain_lines(src)

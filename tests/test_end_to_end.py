@@ -18,6 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
+
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data"
 RACKETS = ("is10", "tsl", "eos120a", "wood")
 TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eos120a": (137, 322, 391, 605)}

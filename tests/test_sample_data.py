@@ -24,10 +24,8 @@ OPENBLAS_CORETYPE=Prescott), TOML and JSON numbers at 1e-6 relative.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
 import math
-import sys
 import tomllib
 from pathlib import Path
 
@@ -43,18 +41,12 @@ UFF_PEAK_TOL = 2e-5    # of a record's peak: the phase drift of a 3e-9 frequency
 JSON_RTOL = 1e-6
 
 
-def _load(name):
-    if str(SAMPLE) not in sys.path:
-        sys.path.insert(0, str(SAMPLE))
-    spec = importlib.util.spec_from_file_location(name, SAMPLE / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
+from sample_data import generate as gen  # noqa: E402
+from sample_data import racket_truth as rt  # noqa: E402
 
-rt = _load("racket_truth")
-gen = _load("generate")
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
 
 
 @pytest.fixture(scope="module")

@@ -233,7 +233,7 @@ def calibrate_damping(approach_speed_m_per_s, e_bg, law=None, params=None, ball_
     speeds at once by bisection on (0, 1/e) polished by Newton steps; c_h = a/U.
     The COR therefore depends on c_h U only, and a rigid free racket (mass mu
     on the same law) has e_r = e_BG exactly, as in the approximate method.
-    The integrator reproduces this (tests/impact/test_timedomain.py, against
+    The integrator reproduces this (tests/impact/timedomain/test_engine.py, against
     an independent ``solve_ivp`` integration).
     """
     U = np.atleast_1d(np.asarray(approach_speed_m_per_s, dtype=float))

@@ -32,7 +32,7 @@ step-end samples, refined by a parabola through the three samples around each.
 
 Accuracy: RK4's global error is O((h/T_c)^4); with the default 120 steps per
 estimated contact time, energy balances to about 1e-8 relative (1e-10 on an
-elastic law; tests/impact/test_timedomain.py, benchmarks/bench_timedomain.py).
+elastic law; tests/impact/timedomain/test_engine.py, benchmarks/bench_timedomain.py).
 """
 from __future__ import annotations
 

@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import sys
 import types
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import default_stringbed, is10, is10_properties, modal_from_fields  # noqa: E402
+from tests.support.impact_models import default_stringbed, is10, is10_properties, modal_from_fields  # noqa: E402
 
 import impact  # noqa: E402
 from impact import Conditions, Prediction, Swing, predict  # noqa: E402
@@ -20,6 +18,9 @@ from impact.result import COLUMNS  # noqa: E402
 from modalid.data import ModalModel, RacketModel  # noqa: E402
 from modalid.errors import InputError  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
+
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
 
 WORKED = Conditions(ball_speed_m_per_s=10.0, racket_speed_m_per_s=20.0)
 # docs/worked_example.rst: column -> (centre (0.509, 0) rigid, (0.600, 0.040) one mode 205 Hz phi_j = 1.2)

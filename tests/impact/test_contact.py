@@ -2,16 +2,13 @@
 solve, Kawazoe's contact times, impulse identity, deformation split."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import default_stringbed  # noqa: E402
+from tests.support.impact_models import default_stringbed  # noqa: E402
 
 from impact import contact  # noqa: E402
 from modalid.laws import LAWS  # noqa: E402

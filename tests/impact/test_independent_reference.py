@@ -29,6 +29,9 @@ import pytest
 
 from modalid.data import Ball, ModalModel, Properties, RacketModel, StringBed
 
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
+
 NUMERIC = (
     "x_m", "y_m", "ball_speed_m_per_s", "racket_speed_m_per_s", "approach_speed_m_per_s",
     "reduced_mass_kg", "e_bg", "stiffness_n_per_m", "contact_time_s", "mean_force_n", "peak_force_n",

@@ -1,14 +1,11 @@
 """Reduced mass, free and hand-held (docs/equations.rst §1): hand calculations and the worked example."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import is10_properties  # noqa: E402
+from tests.support.impact_models import is10_properties  # noqa: E402
 
 from impact.massprops import hand_held_rigid_body, reduced_mass, reduced_mass_of, rigid_body  # noqa: E402
 from modalid.errors import InputError  # noqa: E402

@@ -1,14 +1,11 @@
 """Impact points: centreline, face grid, points files (with line-numbered refusals)."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import is10_properties  # noqa: E402
+from tests.support.impact_models import is10_properties  # noqa: E402
 
 from impact.points import centerline, face_grid, grid_axes, parse_point, read_points  # noqa: E402
 from modalid.errors import InputError  # noqa: E402

@@ -5,10 +5,7 @@ everywhere on the face, interpolated from the 16 face points of their campaigns.
 """
 from __future__ import annotations
 
-import importlib.util
-import sys
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,22 +15,13 @@ from impact.shape_error import interpolation_sigma, perturbations
 from impact.vibration import FaceShapes
 from modalid.model.properties import properties_from_mapping
 
-SAMPLE = Path(__file__).resolve().parents[2] / "sample_data"
 
 
-def _load(name):
-    if str(SAMPLE) not in sys.path:
-        sys.path.insert(0, str(SAMPLE))
-    spec = importlib.util.spec_from_file_location(name, SAMPLE / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault(name, mod)
-    spec.loader.exec_module(mod)
-    return sys.modules[name]
 
 
 @pytest.fixture(scope="module")
 def truths():
-    gen, rt = _load("generate"), _load("racket_truth")
+    from sample_data import generate as gen, racket_truth as rt
     out = {}
     for folder in ("is10", "tsl", "eos120a", "wood"):
         props = tomllib.loads(gen.PROPERTIES[folder])
@@ -80,8 +68,7 @@ def test_replica_intervals_widen_between_the_points_only():
     points and open up between them."""
     from impact.conditions import Conditions
     from impact.analysis.uncertainty import predict_replicas
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from impact_test_models import default_stringbed, is10_properties, modal_from_fields
+    from tests.support.impact_models import default_stringbed, is10_properties, modal_from_fields
     from modalid.data import RacketModel
     from modalid.data.replicas import ModalReplicas
     props = is10_properties()

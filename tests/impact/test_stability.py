@@ -1,15 +1,12 @@
 """Twist about the long axis (docs/equations.rst §11): hand calculation, the ODE it integrates, Kawazoe's range."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import is10  # noqa: E402
+from tests.support.impact_models import is10  # noqa: E402
 
 from impact import Conditions, predict, stability  # noqa: E402
 

@@ -1,14 +1,11 @@
 """Swing model and post-impact ball speed (docs/equations.rst §9-10, seed eq. 5)."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import is10_properties  # noqa: E402
+from tests.support.impact_models import is10_properties  # noqa: E402
 
 from impact import swing  # noqa: E402
 from impact.conditions import DEFAULT_ARM_INERTIA_KG_M2, DEFAULT_SHOULDER_TO_GRIP_M, Swing  # noqa: E402

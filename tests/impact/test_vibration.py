@@ -1,8 +1,6 @@
 """Half-sine spectrum, modal amplitudes, E1, and mode shapes between face points (docs/equations.rst §5-7)."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,12 +8,14 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from impact_test_models import face_points, is10_properties, modal_from_fields  # noqa: E402
+from tests.support.impact_models import face_points, is10_properties, modal_from_fields  # noqa: E402
 
 from impact import vibration  # noqa: E402
 from modalid.data import ModalModel  # noqa: E402
 from modalid.errors import InputError  # noqa: E402
+
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
 
 
 def numeric_spectrum(f, fmax, tc):

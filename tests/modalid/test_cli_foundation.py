@@ -8,7 +8,7 @@ import pytest
 
 from modalid.cli import main
 from modalid.model.file import read_model
-from conftest_paths import SAMPLE
+from tests.support.paths import SAMPLE
 
 
 def run(argv, capsys):

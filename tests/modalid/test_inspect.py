@@ -11,7 +11,7 @@ from modalid.io.timecsv import write_time_csv
 from modalid.io.uff import write_uff_frf_set, write_uff_time_records
 from modalid.simulate import simulate_campaign
 
-from hammer_truth import FS, POINTS, PULSE_S, REGION, RIGID, TABLE, TRUTH, XY
+from tests.support.hammer_truth import FS, POINTS, PULSE_S, REGION, RIGID, TABLE, TRUTH, XY
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +83,7 @@ def test_refusals(tmp_path, capsys, content, msg):
 
 def test_inspect_recognises_lab_tables_and_tomls(capsys):
     from modalid.cli import main
-    from conftest_paths import SAMPLE
+    from tests.support.paths import SAMPLE
     expect = {
         "cor_tests.csv": "COR tests (ball on the clamped string bed), 12 row(s)",
         "rebound_tests.csv": "rebound tests (free racket), 12 row(s)",
@@ -101,7 +101,7 @@ def test_inspect_recognises_lab_tables_and_tomls(capsys):
 
 def test_inspect_truncated_hdf5_is_one_line(tmp_path, capsys):
     from modalid.cli import main
-    from conftest_paths import DATA
+    from tests.support.paths import DATA
     p = tmp_path / "t.h5"
     p.write_bytes((DATA / "golden" / "racket_v1.h5").read_bytes()[:4000])
     assert main(["inspect", str(p)]) == 2

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest_paths import DATA, SAMPLE
+from tests.support.paths import DATA, SAMPLE
 from modalid.cli import main as modalid_main
 from impact.cli import main as impact_main
 from modalid.outputs import TMP_TAG, OutputError, OutputSet, atomic_path

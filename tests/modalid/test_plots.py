@@ -19,7 +19,7 @@ from modalid.identify import plots  # noqa: E402
 from modalid.identify.pipeline import identify  # noqa: E402
 from modalid.io.records import Hit  # noqa: E402
 from modalid.outputs import OutputSet  # noqa: E402
-from test_identify import racket_truth  # noqa: E402
+from tests.modalid.identify.test_pipeline import racket_truth  # noqa: E402
 
 
 @pytest.fixture(scope="module")

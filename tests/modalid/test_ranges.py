@@ -10,8 +10,8 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest_paths import DATA, REPO, SAMPLE, golden_variant
-from hammer_truth import FS, POINTS, PULSE_S, REGION, RIGID, TRUTH, XY
+from tests.support.paths import DATA, REPO, SAMPLE, golden_variant
+from tests.support.hammer_truth import FS, POINTS, PULSE_S, REGION, RIGID, TRUTH, XY
 from impact.cli import main as impact_main
 from modalid.cli import main as modalid_main
 from modalid.errors import InputError, PhysicsWarning
@@ -330,7 +330,7 @@ def test_the_frf_set_schema_version_must_be_an_integer(tmp_path, capsys):
     from modalid.frf.estimate import frf_set_from_hits
     from modalid.simulate import simulate_campaign
     from modalid.io.frf_set import write_frf_set
-    from hammer_truth import TABLE
+    from tests.support.hammer_truth import TABLE
     hits = simulate_campaign(TRUTH, RIGID, POINTS, ["6"], 1, {}, seed=2, sample_rate_hz=FS, n_samples=4096,
                              pulse_width_s=PULSE_S, force_noise_n=0.02, response_noise=0.02)
     write_frf_set(src, frf_set_from_hits(hits, TABLE, progress=False).frf_set)
