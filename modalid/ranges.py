@@ -136,6 +136,9 @@ RANGES: dict[str, Range] = {
                        "x from the butt, 0 to the racket's length (at most 1 m)", _LENGTH, zero_ok=True),
     "point_y_m": Range("point on a racket", "m", (-0.3, 0.3), (-0.3, 0.3),
                        "y across the racket, within +-0.3 m", _LENGTH, zero_ok=True),
+    "structure_point_m": Range("point of a tested structure", "m", (-100.0, 100.0), (-100.0, 100.0),
+                               "any structure within 100 m: the largest ground vibration tests, of aircraft, span "
+                               "about 80 m", _LENGTH),
     "grid_step_m": Range("grid step over a racket face", "m", (0.0, 0.1), (0.0005, 0.02),
                          "1-20 mm usually; at most 0.1 m", _LENGTH),
     "natural_frequency_hz": Range("natural frequency of a racket", "Hz", (0.0, 50000.0), (10.0, 10000.0),
@@ -211,10 +214,13 @@ def check(key: str, value, *, file=None, place=None, error=InputError, warn: boo
     return v
 
 
-def check_column(table, column: str, key: str | None = None, warn: bool = True) -> None:
+def check_column(table, column: str, key: str | None = None, warn: bool = True, refuse: bool = True) -> None:
     """Check every cell of a numeric column of a :class:`modalid.io.table.Table` (line-numbered refusals).
 
-    An unusual value is warned once for the column (its first line and how many lines).
+    An unusual value is warned once for the column (its first line and how many lines).  With
+    ``refuse=False`` (a coordinate of any structure, checked against a racket's range: the points of
+    ``modalid frf`` and ``modalid fit``) a value impossible for a racket is warned the same way instead of
+    refused; only a value no tested structure has (``structure_point_m``: a table in mm) is refused.
     """
     key = key or column
     if column not in table:
@@ -226,13 +232,16 @@ def check_column(table, column: str, key: str | None = None, warn: bool = True) 
         if not math.isfinite(v) or (v <= 0 and r.possible[0] >= 0):     # the reader's own sign check says it
             continue
         p = problem(key, v)
-        if p:
-            raise table.refuse(i, column, p)
-        if warn and unusual(key, v):
+        if p and (refuse or problem("structure_point_m", v)):
+            raise table.refuse(i, column, p if refuse else problem("structure_point_m", v))
+        if (warn or not refuse) and (p or unusual(key, v)):
             n_unusual += 1
             first_unusual = first_unusual if first_unusual is not None else i
     if n_unusual:
-        u = unusual(key, vals[first_unusual])
+        p = problem(key, vals[first_unusual])
+        v = vals[first_unusual]
+        u = (f"{_fmt(v)} {r.unit} is beyond a racket ({r.text}); kept as given: any structure may be measured and "
+             f"fitted, a racket model ('modalid build', 'modalid campaign') refuses it" if p else unusual(key, v))
         more = f" (and {n_unusual - 1} more line(s))" if n_unusual > 1 else ""
         warnings.warn(f"{table.path}: line {int(table.line[first_unusual])}, column '{column}'{more}: {u}",
                       PhysicsWarning, stacklevel=2)

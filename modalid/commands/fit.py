@@ -132,7 +132,8 @@ def load_frf_set(path, points=None):
     check_frf_values(s, file=path)
     if points is not None:
         from modalid.io.points import read_points
-        table = read_points(points).require(list(s.output_point_id) + list(s.input_point_id), file=points)
+        ids = list(s.output_point_id) + list(s.input_point_id)
+        table = read_points(points, racket=False).require(ids, file=points)      # any structure
         s = dataclasses.replace(s, point_id=table.point_id, point_xy_m=table.point_xy_m,
                                 point_region=table.point_region)
     return s

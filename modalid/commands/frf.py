@@ -34,7 +34,7 @@ def run(args):
     from modalid.frf.hits import summary_lines
     from modalid.outputs import OutputSet
 
-    records, points = read_hammer_test(args.test, args.points)
+    records, points = read_hammer_test(args.test, args.points, racket=False)     # any structure
     if args.points is None and points is not None and all(r == "face" for r in points.point_region):
         import warnings
         warnings.warn(f"no --points table: the file's {len(points.point_id)} nodes are all taken as face points "

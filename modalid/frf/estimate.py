@@ -252,8 +252,9 @@ def _hit_spectra(kept, keep_in, nf, no) -> HitSpectra:
 # --------------------------------------------------------------------------- files
 
 
-def read_hammer_test(path, points_path=None, progress=True):
-    """Read a hammer-test file and its point table.
+def read_hammer_test(path, points_path=None, progress=True, racket=True):
+    """Read a hammer-test file and its point table (``racket``: refuse points off a racket's range, else warn;
+    :func:`modalid.io.points.read_points`).
 
     Returns
     -------
@@ -275,7 +276,7 @@ def read_hammer_test(path, points_path=None, progress=True):
         if fh.read(8) == b"\x89HDF\r\n\x1a\n":
             raise InputError("an HDF5 file (an FRF set or a model file), not hammer-test records: an FRF set goes "
                              "to 'modalid fit'", file=path)
-    points = read_points(points_path) if points_path else None
+    points = read_points(points_path, racket=racket) if points_path else None
     if path.suffix.lower() == ".csv":
         records = TimeRecords(hits=read_time_csv(path))
     else:

@@ -24,8 +24,11 @@ Near the pole, on the lines ``|f - f_k| <= h_k``, ``h_k = max(zeta_k f_k, 2 df)`
 With the weights ``w_ij = E_kij / sum E_k`` (the pole's own shape) the pole
 is a mode when all of
 
-- MPC of its residues over all FRFs ``>= min_mpc`` (a real mode is
-  collinear; a pole fitting noise has random phases),
+- MPC of its residues where the mode lives, over the FRFs where they exceed
+  twice their standard error, ``>= min_mpc`` (a real mode is collinear; a pole
+  fitting noise has random phases; at the nodes of a mode its residues are
+  noise, and low signal-to-noise lowers the MPC over all FRFs:
+  :func:`modalid.identify.support.live_mpc`),
 - contribution ``c_k = sum w_ij min(E_kij / E_ij, 1) >= min_contribution n_max / n_k``
   (at most 0.5; ``n_k`` the orders of the pole's cluster, ``n_max`` those of
   the longest): a physical mode dominates the response at its own resonance
@@ -34,7 +37,9 @@ is a mode when all of
   leakage of a sharp peak or a band edge explains ~1 %; the shorter its
   column of the diagram, the more a pole must explain (a long, stable column
   is a mode unless the data show otherwise; a column at the shortest length
-  allowed is where poles of noise and leakage live),
+  allowed is where poles of noise and leakage live); a pole failing only this
+  test is still a mode, *weak at the reference*, when its column is long, its
+  fit gain high and its shape its own (:func:`modalid.identify.support.weak_mode`),
 - fit gain ``G_k = sum w_ij e'_ij / sum w_ij e_ij >= min_gain`` (removing a
   mode leaves its peak unexplained: ``G`` is its signal-to-noise ratio
   squared; a pole fitting the noise gains a few parameters' worth, ``G`` ~ 1-2),
@@ -65,13 +70,18 @@ from typing import Any
 
 import numpy as np
 
-from modalid.identify.metrics import mpc
+from modalid.identify.support import live_mpc, weak_mode
 from modalid.identify.synth import modal_from_poles, synthesize_poles
 
 
 @dataclass(frozen=True, eq=False)
 class Evidence:
-    """Step 7 statistics of every fitted pole (n_modes,); nan where not judged (out of the band)."""
+    """Step 7 statistics of every fitted pole (n_modes,); nan where not judged (out of the band).
+
+    ``weak``: kept although it failed the contribution (a mode weak at the reference,
+    :func:`modalid.identify.support.weak_mode`), ``weak_reason`` why; ``need_contribution`` the
+    contribution each pole had to reach.
+    """
 
     contribution: Any
     fit_gain: Any
@@ -79,6 +89,18 @@ class Evidence:
     coherence: Any
     keep: Any
     reason: tuple
+    weak: Any = None
+    weak_reason: tuple = ()
+    need_contribution: Any = None
+
+    def subset(self, keep) -> "Evidence":
+        """The statistics of the poles where ``keep`` is True."""
+        keep = np.asarray(keep, dtype=bool)
+        pick = lambda a: None if a is None else np.asarray(a)[keep]  # noqa: E731
+        texts = lambda t: tuple(np.asarray(t, dtype=object)[keep]) if len(t) else ()  # noqa: E731
+        return Evidence(pick(self.contribution), pick(self.fit_gain), pick(self.mpc), pick(self.coherence),
+                        pick(self.keep), texts(self.reason), pick(self.weak), texts(self.weak_reason),
+                        pick(self.need_contribution))
 
 
 def fit_band(band_hz, frequency_hz, margin):
@@ -139,7 +161,8 @@ def mode_evidence(fit, frf, coherence, rule, judge=None, sizes=None) -> Evidence
     need_c = np.minimum(rule.min_contribution * sizes.max() / np.maximum(sizes, 1), max(0.5, rule.min_contribution))
     out = {n: np.full(m, np.nan) for n in ("contribution", "fit_gain", "mpc", "coherence")}
     keep = np.ones(m, dtype=bool)
-    reasons = [""] * m
+    weak = np.zeros(m, dtype=bool)
+    reasons, weak_reasons = [""] * m, [""] * m
     for k in np.flatnonzero(judge):
         near = np.abs(f - fk[k]) <= half[k]
         if not near.any():
@@ -162,7 +185,7 @@ def mode_evidence(fit, frf, coherence, rule, judge=None, sizes=None) -> Evidence
             rss, rss_without = np.sum(np.abs(e) ** 2, axis=0), np.sum(np.abs(e_without) ** 2, axis=0)
             den = float(np.sum(w * rss))
             out["fit_gain"][k] = float(np.sum(w * rss_without)) / den if den > 0 else np.inf
-        out["mpc"][k] = float(mpc(fit.residues[:, :, k].reshape(-1))[0])
+        out["mpc"][k] = live_mpc(fit, k)
         g = 1.0 if coherence is None else np.mean(np.asarray(coherence)[near].reshape(-1, n_o * n_i), axis=0)
         out["coherence"][k] = float(np.sum(w * g))
         why = []
@@ -174,6 +197,11 @@ def mode_evidence(fit, frf, coherence, rule, judge=None, sizes=None) -> Evidence
             why.append(f"fit gain {out['fit_gain'][k]:.2f} < {rule.min_gain:g}")
         if out["coherence"][k] < rule.min_coherence:
             why.append(f"coherence {out['coherence'][k]:.2f} < {rule.min_coherence:g}")
+        if len(why) == 1 and why[0].startswith("contribution"):       # weak at the reference, or a copy?
+            weak[k], text = weak_mode(fit, k, near, half, sizes, {n: out[n][k] for n in out}, rule)
+            weak_reasons[k] = text
+            why = [] if weak[k] else [f"{why[0]}, not kept as weak: {text}"]
         keep[k] = not why
         reasons[k] = "; ".join(why)
-    return Evidence(out["contribution"], out["fit_gain"], out["mpc"], out["coherence"], keep, tuple(reasons))
+    return Evidence(out["contribution"], out["fit_gain"], out["mpc"], out["coherence"], keep, tuple(reasons),
+                    weak, tuple(weak_reasons), need_c)

@@ -50,12 +50,15 @@ from modalid.identify.poles import PoleSet, band_lines, estimate_poles
 from modalid.identify.refine import refine_poles
 from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
-from modalid.identify.stabilization import AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual, stabilize
+from modalid.identify.support import duplicates, near_misses, reference_weakness
+from modalid.identify.stabilization import (AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual,
+                                            stabilize)
 from modalid.identify.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
 DEFAULT_MAX_ORDER = 100
 DEFAULT_EDGE_MARGIN = 0.15
+MAX_PASSES = 6            # step 7 passes: rejections and merged duplicates, each followed by a refit
 REFINE_SPREAD = 0.05      # refine a pole when its cluster's damping ratios spread by more (IQR / median)
 
 
@@ -83,6 +86,8 @@ class Identification:
                                               damping removed; those it would leave undamped left out)
     rejected : tuple of (frequency_hz, reason)  in-band poles step 7 removed
     measured_direction : str           "x", "y", "z" or "none" (from the FRF set)
+    notes : tuple of str               modes kept weak at the reference, poles merged as one mode, modes nearly
+                                       lost (:mod:`modalid.identify.support`)
     out_of_band_identified_poles : ndarray complex  every pole fitted outside the band, of the (windowed) FRFs
     """
 
@@ -106,6 +111,7 @@ class Identification:
     out_of_band_identified_poles: Any = None
     measured_direction: str = "none"
     extras: Mapping = field(default_factory=dict)
+    notes: tuple = ()
 
     @property
     def n_modes(self) -> int:
@@ -183,11 +189,14 @@ class Identification:
         return fns[what](self, ax=ax, **kw)
 
     def mode_flags(self) -> list[str]:
-        """Per mode: "E" peak cut by a band edge, "S" no reliable driving point, "W" wrong-sign driving residue."""
+        """Per mode: "E" peak cut by a band edge, "R" weak at the reference (kept on its own shape), "S" no
+        reliable driving point, "W" wrong-sign driving residue."""
         rm = self.real_modes
+        weak = self.evidence.weak if self.evidence is not None and self.evidence.weak is not None else None
         out = []
         for k in range(self.n_modes):
             fl = ("E" if self.cut_by_edge is not None and self.cut_by_edge[k] else "")
+            fl += "R" if weak is not None and weak[k] else ""
             if rm.driving_points:
                 fl += "S" if not rm.scale_reliable[k] and rm.mode_scaled[k] else ""
                 fl += "W" if not rm.mode_scaled[k] else ""
@@ -286,27 +295,14 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
     fk = modal_from_poles(lam_id)[0]
     inside = (fk >= band[0]) & (fk <= band[1]) if sel.mode == "auto" else np.ones(fk.size, dtype=bool)
     fit = lsfd(f, Hw, lam_id, "accelerance", lower=lower_residual, upper=upper_residual)
-    ev, rejected = None, []
-    if sel.mode == "auto":                      # step 7 of the rule: the data must show the mode
-        for _ in range(3):
-            ev = mode_evidence(fit, Hw, coh, rule, judge=inside, sizes=sel.sizes)
-            drop = inside & ~ev.keep
-            if not drop.any():
-                break
-            rejected += [(float(x), r) for x, r, d in zip(fk, ev.reason, drop) if d]
-            keep = ~drop
-            sel, lam_id, fk, inside = _subset(sel, keep), lam_id[keep], fk[keep], inside[keep]
-            if not inside.any():
-                raise FitError(f"no stable pole inside the band {band[0]:g}..{band[1]:g} Hz passes the data check "
-                               f"(step 7: {rejected[0][1]} at {rejected[0][0]:.2f} Hz, ...); lower --min-contribution "
-                               f"/ --min-gain or widen --band-hz", place="option --band-hz")
-            fit = lsfd(f, Hw, lam_id, "accelerance", lower=lower_residual, upper=upper_residual)
-        ev = Evidence(*(np.asarray(a)[inside] for a in (ev.contribution, ev.fit_gain, ev.mpc, ev.coherence,
-                                                         ev.keep)), tuple(np.asarray(ev.reason, dtype=object)[inside]))
+    df = float(np.median(np.diff(f))) if f.size > 1 else 0.0
+    ev, rejected, merged = None, [], []
+    if sel.mode == "auto":                      # step 7 of the rule: the data must show the mode, once
+        sel, lam_id, fk, inside, fit, ev, rejected, merged = _judge(sel, lam_id, fk, inside, fit, f, Hw, coh, rule,
+                                                                    df, band, lower_residual, upper_residual)
     if not inside.any():
         raise FitError(f"no stable mode inside the band {band[0]:g}..{band[1]:g} Hz (only outside it: "
                        f"{', '.join(f'{x:.1f}' for x in fk)} Hz)", place="option --band-hz")
-    df = float(np.median(np.diff(f))) if f.size > 1 else 0.0
     if refine and sel.mode == "auto":           # every mode in the fit
         fz = modal_from_poles(lam_id)
         unsettled = np.array([_damping_spread(diagram, c) > REFINE_SPREAD for c in sel.clusters], dtype=bool)
@@ -335,6 +331,7 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
                              driving_points=driving_points, residue_stderr=fit.residue_stderr)
     m = lam.size
     mp = mpc(fit.residues.reshape(-1, m))
+    notes = _notes(ev, fit, fn, sel.sizes, rule, merged)
     settings = dict(method=method, max_order=int(max_order), band_hz=list(band), fit_band_hz=list(wide),
                     edge_margin=float(edge_margin),
                     modes="auto" if isinstance(modes, str) else [float(x) for x in modes],
@@ -348,11 +345,59 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
                     exponential_window_tau_s=frf_set.exponential_window_tau_s,
                     driving_points=list(modes_real.driving_points), frf_kind=frf_set.frf_kind,
                     blas_threads=threads, refine=bool(refine), rejected=[f"{x:.3f} Hz: {r}" for x, r in rejected],
+                    weak_min_orders=rule.weak_min_orders, weak_min_gain=rule.weak_min_gain,
+                    collinear_mac=rule.collinear_mac, neighbour_halfbands=rule.neighbour_halfbands,
+                    notes=list(notes),
                     measured_direction=_direction(frf_set))
     return Identification(frf_set, band, settings, ps, diagram, sel, lam_id, lam, fn, zeta, fit, modes_real, mp,
                           evidence=ev, cut_by_edge=cut_by_edge(lam_id, band, df), out_of_band_poles=out_of_band,
                           out_of_band_identified_poles=oob_windowed,
-                          rejected=tuple(rejected), measured_direction=_direction(frf_set))
+                          rejected=tuple(rejected), measured_direction=_direction(frf_set), notes=tuple(notes))
+
+
+def _judge(sel, lam_id, fk, inside, fit, f, Hw, coh, rule, df, band, lower_residual, upper_residual):
+    """Step 7 passes: merge the poles that are one mode, reject what the data do not show, refit; the evidence
+    of the reported candidates."""
+    rejected, merged = [], []
+    for _ in range(MAX_PASSES):
+        ev = mode_evidence(fit, Hw, coh, rule, judge=inside, sizes=sel.sizes)
+        # one physical mode, one pole (modalid.identify.support): merged before judging, as a mode fitted twice
+        # leaves each of its poles little to explain
+        pairs = duplicates(fit, inside, sel.sizes, ev.fit_gain, df, rule)
+        drop = inside & ~ev.keep
+        if pairs:
+            drop = np.zeros(fk.size, dtype=bool)
+            drop[[d for d, _, _ in pairs]] = True
+            merged += [t for _, _, t in pairs]
+        elif drop.any():
+            rejected += [(float(x), r) for x, r, d in zip(fk, ev.reason, drop) if d]
+        else:
+            break
+        keep = ~drop
+        sel, lam_id, fk, inside = _subset(sel, keep), lam_id[keep], fk[keep], inside[keep]
+        if not inside.any():
+            raise FitError(f"no stable pole inside the band {band[0]:g}..{band[1]:g} Hz passes the data check "
+                           f"(step 7: {rejected[0][1]} at {rejected[0][0]:.2f} Hz, ...); lower --min-contribution "
+                           f"/ --min-gain or widen --band-hz", place="option --band-hz")
+        fit = lsfd(f, Hw, lam_id, "accelerance", lower=lower_residual, upper=upper_residual)
+        ev = None
+    if ev is None:                          # the last pass removed a pole: the statistics of the rest
+        ev = mode_evidence(fit, Hw, coh, rule, judge=inside, sizes=sel.sizes)
+    ev = ev.subset(inside)
+    return sel, lam_id, fk, inside, fit, ev, rejected, merged
+
+
+def _notes(ev, fit, fn, sizes, rule, merged) -> list[str]:
+    """The notes of the mode table: weak modes kept and why, poles merged, modes nearly lost."""
+    if ev is None:
+        return []
+    out = []
+    rho = reference_weakness(fit)
+    for k in np.flatnonzero(ev.weak):
+        out.append(f"weak at the reference: {fn[k]:.2f} Hz: its residues are {rho[k]:.2g} of the modes' median; "
+                   f"kept for {ev.weak_reason[k]}; add a reference or move it to scale it reliably")
+    out += [f"one mode: {t}" for t in merged]
+    return out + near_misses(fn, ev, sizes, ev.need_contribution, rule)
 
 
 def _damping_spread(diagram: Diagram, c) -> float:

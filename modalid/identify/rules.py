@@ -32,7 +32,18 @@ class Tolerances:
 
 @dataclass(frozen=True)
 class AutoRule:
-    """Parameters of the automatic selection rule (see the module docstring)."""
+    """Parameters of the automatic selection rule (:mod:`modalid.identify.stabilization`, steps 1-7).
+
+    The last four belong to step 7's weak modes and duplicates (:mod:`modalid.identify.support`,
+    docs/identification_selection.rst): a candidate that fails only the contribution is kept as a mode
+    weak at the reference when its column spans ``weak_min_orders`` of the longest (0.3: noise and leakage
+    columns span 6-19 % of the orders in the tests), its fit gain is at least ``weak_min_gain`` (10: an
+    amplitude signal-to-noise ratio of 3) and its residue vector is no copy of a stronger neighbour's
+    within ``neighbour_halfbands`` (10) of that neighbour's half-power half-bands (MAC with their span
+    below ``collinear_mac``, 0.9: Allemang 2003, above 0.9 two vectors are one shape); two reported
+    poles within each other's peak region whose residue vectors have a MAC of ``collinear_mac`` or more
+    are one mode.
+    """
 
     max_damping: float = 0.2
     cluster_distance: float = 0.02
@@ -44,6 +55,10 @@ class AutoRule:
     min_contribution: float = 0.05
     min_gain: float = 3.0
     min_coherence: float = 0.5
+    weak_min_orders: float = 0.3
+    weak_min_gain: float = 5.0
+    collinear_mac: float = 0.9
+    neighbour_halfbands: float = 10.0
 
     def __post_init__(self):
         checks = {   # field: (low, high, inclusive low, option)
@@ -54,6 +69,8 @@ class AutoRule:
             "min_mpc": (0.0, 1.0, True, "--min-mpc"),
             "min_contribution": (0.0, 1.0, True, "--min-contribution"),
             "min_coherence": (0.0, 1.0, True, "--min-coherence"),
+            "weak_min_orders": (0.0, 1.0, False, "weak_min_orders"),
+            "collinear_mac": (0.0, 1.0, False, "collinear_mac"),
         }
         for name, (lo, hi, incl, opt) in checks.items():
             v = float(getattr(self, name))
@@ -65,6 +82,11 @@ class AutoRule:
         if not (np.isfinite(g) and g >= 1.0):
             raise FitError(f"must be a number >= 1, got {g:g}", place="option --min-gain")
         object.__setattr__(self, "min_gain", g)
+        for name in ("weak_min_gain", "neighbour_halfbands"):
+            v = float(getattr(self, name))
+            if not (np.isfinite(v) and v >= 1.0):
+                raise FitError(f"must be a number >= 1, got {v:g}", place=f"option {name}")
+            object.__setattr__(self, name, v)
         if int(self.min_orders) != self.min_orders or self.min_orders < 1:
             raise FitError(f"must be a whole number >= 1, got {self.min_orders}", place="option --min-orders")
         object.__setattr__(self, "min_orders", int(self.min_orders))

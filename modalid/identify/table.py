@@ -6,6 +6,8 @@ import numpy as np
 from modalid.identify.scaling import sign_diagnosis
 
 FLAG_TEXT = {"E": "peak cut by a band edge (damping and residues rest on part of the peak)",
+             "R": "weak at the reference: kept on its own shape and long column (see the notes); add a reference "
+                  "or move it to scale it reliably",
              "S": "no driving point scales it reliably (near a node, or its residue poorly determined)",
              "W": "driving-point residue of the wrong sign: not mass-normalised"}
 
@@ -58,6 +60,7 @@ def format_table(ident) -> str:
         lines.append(f"fitted outside the band and not reported: {', '.join(f'{x:.2f}' for x in fo)} Hz")
     if ident.rejected:
         lines.append("rejected by the data check: " + "; ".join(f"{x:.2f} Hz ({r})" for x, r in ident.rejected))
+    lines += list(getattr(ident, "notes", ()))
     if ident.measured_direction in ("x", "y"):
         lines.append(f"measured along {ident.measured_direction}: a racket model takes it as its z (normal to the "
                      f"string plane)")

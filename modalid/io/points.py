@@ -1,4 +1,4 @@
-"""Point tables: the measurement points of a racket (id, x, y, region).
+"""Point tables: the measurement points of a racket or of any tested structure (id, x, y, region).
 
 Sources
 -------
@@ -58,12 +58,14 @@ class PointTable:
         return self
 
 
-def read_points(path) -> PointTable:
+def read_points(path, racket: bool = True) -> PointTable:
     """Read a points CSV ``point,x_m,y_m,region``.
 
     Parameters
     ----------
     path : str or Path
+    racket : bool      the points of a racket: a coordinate beyond a racket's range is refused (a table in
+                       mm or cm); False (``modalid frf``, ``modalid fit``: any structure): warned in one line
 
     Returns
     -------
@@ -76,8 +78,8 @@ def read_points(path) -> PointTable:
     """
     t = read_table(path, required=("point", "x_m", "y_m", "region"), text=("point", "region"))
     from modalid.ranges import check_column      # a table in mm or cm: docs/ranges.rst
-    check_column(t, "x_m", "point_x_m")
-    check_column(t, "y_m", "point_y_m")
+    check_column(t, "x_m", "point_x_m", refuse=racket)
+    check_column(t, "y_m", "point_y_m", refuse=racket)
     ids = [str(p).strip() for p in t["point"]]
     seen = {}
     for row, p in enumerate(ids):

@@ -217,7 +217,7 @@ def read_uff_frf_set(path, points=None, progress=True):
     elif isinstance(points, PointTable):
         table = points
     else:
-        table = read_points(points)
+        table = read_points(points, racket=False)      # any structure: modalid fit; a racket model checks later
     table = table.require(list(dict.fromkeys(outs + ins)), file=path)
     keep = freq > 0
     if not np.all(keep):

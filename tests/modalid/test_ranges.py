@@ -239,7 +239,7 @@ def test_a_points_table_in_mm_is_refused_by_frf(hammer, tmp_path, capsys):
     capsys.readouterr()
     rc = modalid_main(["frf", str(hammer["uff"]), "--points", str(hammer["mm"]), "-o", str(tmp_path / "f.h5")])
     err = one_error(capsys.readouterr().err, "modalid")
-    assert rc == 2 and "points_mm.csv: line 2, column 'x_m': 250 m is no point on a racket" in err
+    assert rc == 2 and "points_mm.csv: line 2, column 'x_m': 250 m is no point of a tested structure" in err
     assert "mm given as m? (0.25 m if so)" in err
 
 
