@@ -71,7 +71,7 @@ from typing import Any
 import numpy as np
 
 from modalid.identify.support import live_mpc, weak_mode
-from modalid.identify.synth import modal_from_poles, synthesize_poles
+from modalid.synth import modal_from_poles, synthesize_poles
 
 
 @dataclass(frozen=True, eq=False)

@@ -43,7 +43,7 @@ import numpy as np
 
 from modalid.data import ModalModel
 from modalid.errors import FitError
-from modalid.frf.file import FrfSet
+from modalid.data import FrfSet
 from modalid.identify.evidence import Evidence, cut_by_edge, fit_band, mode_evidence
 from modalid.identify.metrics import fit_error, mpc
 from modalid.identify.poles import PoleSet, band_lines, estimate_poles
@@ -53,7 +53,7 @@ from modalid.identify.scaling import RealModes, real_shapes
 from modalid.identify.support import duplicates, near_misses, reference_weakness
 from modalid.identify.stabilization import (AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual,
                                             stabilize)
-from modalid.identify.synth import kind_factor, modal_from_poles
+from modalid.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
 DEFAULT_MAX_ORDER = 100

@@ -58,7 +58,7 @@ from __future__ import annotations
 import numpy as np
 
 from modalid.identify.metrics import mac, mpc
-from modalid.identify.synth import modal_from_poles, synthesize_poles
+from modalid.synth import modal_from_poles, synthesize_poles
 
 LIVE_SIGMAS = 2.0         # a residue "lives" where it exceeds twice its LSFD standard error
 

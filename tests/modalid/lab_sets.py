@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.frf.file import FrfSet
-from modalid.identify.synth import synthesize_real
+from modalid.data import FrfSet
+from modalid.synth import synthesize_real
 
 BETA_L = np.array([4.730041, 7.853205, 10.995608, 14.137165, 17.278760, 20.420352, 23.561945, 26.703538])
 

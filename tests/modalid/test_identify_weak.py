@@ -11,14 +11,14 @@ import warnings
 import numpy as np
 import pytest
 
-from modalid.frf.file import FrfSet
+from modalid.data import FrfSet
 from modalid.identify.evidence import mode_evidence
 from modalid.identify.metrics import mac
 from modalid.identify.pipeline import identify
 from modalid.identify.residues import lsfd
 from modalid.identify.rules import AutoRule
 from modalid.identify.support import span_mac
-from modalid.identify.synth import poles_from_modal
+from modalid.synth import poles_from_modal
 from lab_sets import _noisy, beam_modes, beam_set, hanning_leakage, mass_loaded_shaker_set
 from racket_sets import RACKET, check_modes, racket_points, racket_set, truth_modes
 
