@@ -33,6 +33,9 @@ Residue vector ``a_k``: the LSFD residues of the pole over every FRF
 ``||P_B a||^2 / ||a||^2``, ``P_B`` the orthogonal projector on their span (the
 MAC with the nearest combination; for one vector the ordinary MAC).
 
+With fewer than 6 FRFs no shape can be told from another's (random vectors of
+n components have a MAC of 1/n on average): no weak mode is kept.
+
 A stronger neighbour of k is a pole j whose own term has more energy than
 k's on k's peak lines and whose peak lies within ``neighbour_halfbands h_j`` of
 f_k (a leakage pole sits in the skirt of the peak it fits).  The candidate is
@@ -61,6 +64,7 @@ from modalid.identify.metrics import mac, mpc
 from modalid.synth import modal_from_poles, synthesize_poles
 
 LIVE_SIGMAS = 2.0         # a residue "lives" where it exceeds twice its LSFD standard error
+WEAK_MIN_FRFS = 6         # a shape over fewer FRFs cannot be told from a neighbour's (random n-vectors: MAC 1/n)
 
 
 def live_mpc(fit, k) -> float:
@@ -121,6 +125,9 @@ def weak_mode(fit, k, near, halfwidth, sizes, stats, rule):
     (bool, str)   kept, and why (or why not)
     """
     n_max = float(np.max(sizes))
+    n_frf = fit.residues.shape[0] * fit.residues.shape[1]
+    if n_frf < WEAK_MIN_FRFS:
+        return False, f"{n_frf} FRFs cannot tell its shape from a neighbour's (at least {WEAK_MIN_FRFS})"
     if sizes[k] < rule.weak_min_orders * n_max:
         return False, f"column {int(sizes[k])} < {rule.weak_min_orders:g} x {int(n_max)} orders"
     if not stats["fit_gain"] >= rule.weak_min_gain:
