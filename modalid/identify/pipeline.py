@@ -150,6 +150,8 @@ class Identification:
             extras.update({"mode_contribution": (self.evidence.contribution, "1"),
                            "mode_fit_gain": (self.evidence.fit_gain, "1"),
                            "mode_coherence": (self.evidence.coherence, "1")})
+            if self.evidence.weak is not None:
+                extras["mode_weak_at_reference"] = (np.asarray(self.evidence.weak).astype(np.int8), "1")
         return ModalModel(natural_frequency_hz=self.natural_frequency_hz, damping_ratio=self.damping_ratio,
                           point_id=tuple(ids), point_xy_m=s.point_xy_m[[table[p] for p in ids]],
                           point_region=tuple(s.point_region[table[p]] for p in ids),

@@ -56,6 +56,7 @@ def test_a_mode_weak_at_the_reference_is_found_and_flagged(y_ref, noise, f_b2):
     rho = float(note[0].split("its residues are ")[1].split(" ")[0])
     assert rho < 0.1
     assert "(flag R: weak at the reference" in ident.format_table()
+    assert ident.modal_model().extras["mode_weak_at_reference"][0].tolist() == [0, 1, 0, 0, 0]
     # the rule that keeps it: without it (a weak column must span every order) the contribution rejects it
     strict = fit(s, rule=AutoRule(weak_min_orders=1.0))
     assert strict.n_modes == 4 and any("contribution" in r for _, r in strict.rejected)
