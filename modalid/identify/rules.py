@@ -36,9 +36,9 @@ class AutoRule:
 
     The last four belong to step 7's weak modes and duplicates (:mod:`modalid.identify.support`,
     docs/identification_selection.rst): a candidate that fails only the contribution is kept as a mode
-    weak at the reference when its column spans ``weak_min_orders`` of the longest (0.3: noise and leakage
-    columns span 6-19 % of the orders in the tests), its fit gain is at least ``weak_min_gain`` (10: an
-    amplitude signal-to-noise ratio of 3) and its residue vector is no copy of a stronger neighbour's
+    weak at the reference when its column spans ``weak_min_orders`` of the longest (0.15: 1.5 times
+    the 0.1 step 5 asks of every candidate), its fit gain is at least ``weak_min_gain`` (5: an amplitude
+    signal-to-noise ratio of about 2) and its residue vector is no copy of a stronger neighbour's
     within ``neighbour_halfbands`` (10) of that neighbour's half-power half-bands (MAC with their span
     below ``collinear_mac``, 0.9: Allemang 2003, above 0.9 two vectors are one shape); two reported
     poles within each other's peak region whose residue vectors have a MAC of ``collinear_mac`` or more
@@ -55,7 +55,7 @@ class AutoRule:
     min_contribution: float = 0.05
     min_gain: float = 3.0
     min_coherence: float = 0.5
-    weak_min_orders: float = 0.3
+    weak_min_orders: float = 0.15
     weak_min_gain: float = 5.0
     collinear_mac: float = 0.9
     neighbour_halfbands: float = 10.0

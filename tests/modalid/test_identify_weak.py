@@ -75,6 +75,17 @@ def _leaky_racket(zeta_760=0.0003, noise=0.003):
     return s, fn, z, phi
 
 
+@pytest.mark.parametrize("noise", [0.01, 0.02])
+def test_the_racket_with_its_reference_on_the_twist_node_line_gives_six_modes(noise):
+    # both torsions (412 and 905 Hz) are zero on the long axis; the accelerometer 0.5 mm from it: their residues
+    # 20 and 31 times smaller than the 424 Hz bending mode's; the 905 Hz one is kept as weak at the reference
+    s, truth = racket_set(RACKET, accelerometers=((0.60, 0.0005),), noise=noise)
+    ident = fit(s)
+    check_modes(ident, truth, scale_tol=None)
+    flags = ident.mode_flags()
+    assert "R" in flags[4] and not any("R" in fl for fl in flags[:4] + flags[5:])
+
+
 def test_a_pole_that_copies_its_neighbours_shape_is_no_weak_mode():
     # the true poles plus one 2.5 Hz above the sharp, smeared 760 Hz peak: its residues copy that peak's shape
     # (MAC 1: it fits the leakage); with a rule it passes but for the contribution, it is still no mode
