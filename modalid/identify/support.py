@@ -160,9 +160,8 @@ def duplicates(fit, candidates, sizes, gains, df, rule):
     -------
     list of (drop, keep, text), the nearest pair first; each pole at most once
     """
-    from modalid.identify.evidence import peak_halfwidth
-    fk, _ = modal_from_poles(fit.poles)
-    h = peak_halfwidth(fit.poles, df)
+    fk, zk = modal_from_poles(fit.poles)
+    h = np.maximum(zk * fk, 2 * df)                  # the peak region (modalid.identify.evidence.peak_halfwidth)
     n = fit.residues.shape[0] * fit.residues.shape[1]
     A = fit.residues.reshape(n, -1)
     idx = np.flatnonzero(candidates)
