@@ -19,8 +19,8 @@ from modalid.identify.residues import lsfd
 from modalid.identify.rules import AutoRule
 from modalid.identify.support import span_mac
 from modalid.synth import poles_from_modal
-from lab_sets import _noisy, beam_modes, beam_set, hanning_leakage, mass_loaded_shaker_set
-from racket_sets import RACKET, check_modes, racket_points, racket_set, truth_modes
+from tests.support.lab_sets import _noisy, beam_modes, beam_set, hanning_leakage, mass_loaded_shaker_set
+from tests.support.racket_sets import RACKET, check_modes, racket_points, racket_set, truth_modes
 
 BAND = (60.0, 1150.0)
 
