@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from modalid.errors import InputError
-from modalid.io.table import read_table
 
 DEFAULT_CENTERLINE_POINTS = 41
 #: the most impact points of one grid (a 0.2 mm grid over a tennis head; the approximate method takes about
@@ -85,19 +84,6 @@ def face_grid(props, step_m: float) -> np.ndarray:
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     inside = props.on_face(X, Y)
     return np.column_stack([X[inside], Y[inside]])
-
-
-def read_points(path) -> np.ndarray:
-    """Read a points file (CSV with columns ``x_m,y_m``) -> (n, 2) [m].
-
-    Malformed files are refused with one line naming the file, the line and
-    the column (:func:`modalid.io.table.read_table`).
-    """
-    t = read_table(path, required=("x_m", "y_m"))
-    from modalid.ranges import check_column      # a table in mm or cm: docs/ranges.rst
-    check_column(t, "x_m", "point_x_m")
-    check_column(t, "y_m", "point_y_m")
-    return np.column_stack([t["x_m"], t["y_m"]])
 
 
 def parse_point(text: str) -> tuple[float, float]:

@@ -48,10 +48,11 @@ def points_from_args(args, props):
     import numpy as np
 
     from impact import points as pts
+    from impact.io import read_impact_points
     if args.at:
         return np.array([pts.parse_point(a) for a in args.at], dtype=float)
     if args.points:
-        return np.concatenate([pts.read_points(p) for p in args.points])
+        return np.concatenate([read_impact_points(p) for p in args.points])
     if args.grid_step_m is not None:
         return pts.face_grid(props, args.grid_step_m)
     n = pts.DEFAULT_CENTERLINE_POINTS if args.centerline is None else args.centerline

@@ -38,7 +38,8 @@ def run(args):
     import matplotlib
     matplotlib.use("Agg")
 
-    from impact.analysis.report import read_rebound_tests, rebound_report
+    from impact.analysis.report import rebound_report
+    from impact.io import read_rebound_tests
     from impact.racket import load_racket
     from impact.views.report_page import FILES, LABELS, figures, write_outputs
 

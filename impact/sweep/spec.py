@@ -266,9 +266,10 @@ def default_chunk_rows(n_points: int) -> int:
 def resolve_points(spec: SweepSpec, props) -> np.ndarray:
     """The impact points (n, 2) [m] of a spec, on the racket's face."""
     from impact import points as pts
+    from impact.io import read_impact_points
     p = spec.points
     if isinstance(p, Path):
-        return pts.read_points(p)
+        return read_impact_points(p)
     if isinstance(p, float):
         return pts.face_grid(props, p)
     n = pts.DEFAULT_CENTERLINE_POINTS if p == "centerline" else int(p.split(":")[1])

@@ -7,7 +7,8 @@ import pytest
 
 from tests.support.impact_models import is10_properties  # noqa: E402
 
-from impact.points import centerline, face_grid, grid_axes, parse_point, read_points  # noqa: E402
+from impact.io import read_impact_points as read_points  # noqa: E402
+from impact.points import centerline, face_grid, grid_axes, parse_point  # noqa: E402
 from modalid.errors import InputError  # noqa: E402
 
 

@@ -14,6 +14,7 @@ import pytest  # noqa: E402
 from tests.support.impact_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
 from impact.analysis import report  # noqa: E402
+from impact.io import read_rebound_tests  # noqa: E402
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
@@ -55,7 +56,7 @@ def test_predicted_column_equals_predict_and_the_statistics_are_exact(tmp_path):
     e_true = at_rest(model, POINTS, SPEEDS)
     measured = e_true - OFFSETS            # so that difference = predicted - measured = OFFSETS
     csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, measured * SPEEDS)
-    tests = report.read_rebound_tests(csv, model.properties)
+    tests = read_rebound_tests(csv, model.properties)
     np.testing.assert_allclose(tests.measured_rebound_power, measured, rtol=1e-14)
     rep = report.rebound_report(model, tests)
     np.testing.assert_allclose(rep.predicted["approximate"], e_true, rtol=1e-12)
@@ -82,7 +83,7 @@ def test_predicted_column_equals_predict_and_the_statistics_are_exact(tmp_path):
 def test_a_perfect_model_has_zero_difference(tmp_path):
     model = is10()
     e = at_rest(model, POINTS, SPEEDS)
-    rep = report.rebound_report(model, report.read_rebound_tests(
+    rep = report.rebound_report(model, read_rebound_tests(
         write_tests(tmp_path / "r.csv", POINTS, SPEEDS, e * SPEEDS)))
     assert rep.stats("approximate")["rms"] < 1e-12 and abs(rep.stats("approximate")["largest"]) < 1e-12
 
@@ -151,7 +152,7 @@ def test_report_plot_draws_the_predicted_against_the_measured(tmp_path):
     model = flexible()
     e_true = at_rest(model, POINTS, SPEEDS)
     csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e_true - OFFSETS) * SPEEDS)
-    rep = report.rebound_report(model, report.read_rebound_tests(csv, model.properties), n_centreline=11)
+    rep = report.rebound_report(model, read_rebound_tests(csv, model.properties), n_centreline=11)
     figs = rep.plot()
     try:
         assert set(figs) == {"scatter.png", "centreline.png"}

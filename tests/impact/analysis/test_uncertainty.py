@@ -264,7 +264,8 @@ def test_compare_says_whether_a_difference_exceeds_its_uncertainty(files, tmp_pa
 
 @pytest.mark.filterwarnings("ignore:.*has no dynamic law:modalid.errors.PhysicsWarning")
 def test_report_draws_error_bars(files, tmp_path, capsys):
-    from impact.analysis.report import read_rebound_tests, rebound_report
+    from impact.analysis.report import rebound_report
+    from impact.io import read_rebound_tests
     from impact.views.uncertainty import report_uncertainty
     from modalid.io.table import write_table
     tests = tmp_path / "rebound.csv"
