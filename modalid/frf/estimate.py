@@ -126,6 +126,45 @@ def frf_set_from_hits(hits: Sequence[Hit], points, *, estimator: str = "H1", for
     if estimator not in ESTIMATORS:
         raise InputError(f"must be one of {', '.join(ESTIMATORS)}, got {estimator!r}", place="option --estimator")
     hits = list(hits)
+    axes = _check_one_axis(hits)
+    h0 = hits[0]
+    auto_w, max_pulse = _auto_force_window(hits, settings.pulse_level)
+    validate_window_settings(force_window_s, exp_window_s, h0.duration_s, max_pulse)
+    fw_s = float(force_window_s) if force_window_s is not None else min(auto_w, h0.duration_s)
+    tau = float(exp_window_s or 0.0)
+    if log is None:
+        log = check_hits(hits, settings, tau, progress=progress)
+    sums = _averaged_spectra(hits, log, settings, fw_s, tau, keep_spectra)
+    if not sums.count.any():
+        raise _none_accepted(log)
+    keep_in = [j for j in range(len(sums.inputs)) if sums.count[:, j].any()]
+    dropped = tuple(p for j, p in enumerate(sums.inputs) if j not in keep_in)
+    if dropped:
+        warnings.warn(f"no accepted hit at point(s) {', '.join(dropped)}: no FRF for them", stacklevel=2)
+    count = sums.count[:, keep_in]
+    g_ff, g_xx, g_xf = sums.g_ff[:, :, keep_in], sums.g_xx[:, :, keep_in], sums.g_xf[:, :, keep_in]
+    inputs, outputs, freq = [sums.inputs[j] for j in keep_in], sums.outputs, sums.frequency_hz
+    missing = np.argwhere(count == 0)
+    if missing.size:
+        o, i = missing[0]
+        raise InputError(f"incomplete FRF matrix: no accepted hit at point {inputs[i]} measured at point {outputs[o]}")
+    H, coh = estimate(g_ff, g_xx, g_xf, estimator)
+    if not np.all(np.isfinite(H)):
+        bad = np.argwhere(~np.isfinite(H))[0]
+        raise InputError(f"FRF is undefined at {freq[bad[0]]:.4g} Hz (zero force or response spectrum) for "
+                         f"output {outputs[bad[1]]} / input {inputs[bad[2]]}")
+    table = points.require(list(dict.fromkeys(outputs + inputs)))
+    spectra = _hit_spectra(sums.kept, keep_in, freq.size, len(outputs)) if keep_spectra else None
+    s = FrfSet(frequency_hz=freq, frf=H, coherence=coh, output_point_id=outputs, input_point_id=inputs,
+               point_id=table.point_id, point_xy_m=table.point_xy_m, point_region=table.point_region,
+               frf_kind=FRF_KIND_OF_RESPONSE[h0.response_kind], estimator=estimator,
+               exponential_window_tau_s=tau, hits=log, n_averaged=count, spectra=spectra,
+               measured_direction=axes[0] if axes else "none")
+    return FrfResult(s, dropped, fw_s)
+
+
+def _check_one_axis(hits) -> list[str]:
+    """Refuse hits that cannot share one FRF set (sampling, length, response kind, direction); their axes."""
     if not hits:
         raise InputError("no hits")
     h0 = hits[0]
@@ -143,24 +182,35 @@ def frf_set_from_hits(hits: Sequence[Hit], points, *, estimator: str = "H1", for
         raise InputError(f"hit {h.hit} at point {h.input_point_id} is measured along {h.measured_direction}, other "
                          f"hits along {', '.join(a for a in axes if a != h.measured_direction)}: mixed directions "
                          "cannot be one FRF set", place=h.source or None)
-    auto_w, max_pulse = _auto_force_window(hits, settings.pulse_level)
-    validate_window_settings(force_window_s, exp_window_s, h0.duration_s, max_pulse)
-    fw_s = float(force_window_s) if force_window_s is not None else min(auto_w, h0.duration_s)
-    tau = float(exp_window_s or 0.0)
-    if log is None:
-        log = check_hits(hits, settings, tau, progress=progress)
+    return axes
+
+
+@dataclass
+class _Sums:
+    """Auto and cross spectra summed over the accepted hits, (n_freq, n_outputs, n_inputs)."""
+
+    frequency_hz: np.ndarray
+    inputs: list
+    outputs: list
+    g_ff: np.ndarray
+    g_xx: np.ndarray
+    g_xf: np.ndarray
+    count: np.ndarray
+    kept: list          # (hit row, input, outputs, F, X) of every accepted hit (with keep_spectra)
+
+
+def _averaged_spectra(hits, log, settings, fw_s, tau, keep_spectra) -> _Sums:
+    """Window every accepted hit (force window, exponential window from its pulse onset) and sum its spectra."""
+    h0 = hits[0]
     fs, n = h0.sample_rate_hz, h0.n_samples
     freq = np.fft.rfftfreq(n, 1.0 / fs)[1:]
     inputs = list(dict.fromkeys(h.input_point_id for h in hits))
     outputs = list(dict.fromkeys(o for h in hits for o in h.output_point_id))
     nf, no, ni = freq.size, len(outputs), len(inputs)
-    g_ff = np.zeros((nf, no, ni))
-    g_xx = np.zeros((nf, no, ni))
-    g_xf = np.zeros((nf, no, ni), complex)
-    count = np.zeros((no, ni), int)
+    sums = _Sums(freq, inputs, outputs, np.zeros((nf, no, ni)), np.zeros((nf, no, ni)),
+                 np.zeros((nf, no, ni), complex), np.zeros((no, ni), int), [])
     oi = {p: k for k, p in enumerate(outputs)}
     ii = {p: k for k, p in enumerate(inputs)}
-    kept = []                                     # (hit row, input, outputs, F, X) of every accepted hit
     for row, (h, ok) in enumerate(zip(hits, log.accepted)):
         if not ok:
             continue
@@ -171,44 +221,24 @@ def frf_set_from_hits(hits: Sequence[Hit], points, *, estimator: str = "H1", for
         X = np.fft.rfft(h.response * ew[:, None], axis=0)[1:]
         j = ii[h.input_point_id]
         for k, o in enumerate(h.output_point_id):
-            g_ff[:, oi[o], j] += np.abs(F) ** 2
-            g_xx[:, oi[o], j] += np.abs(X[:, k]) ** 2
-            g_xf[:, oi[o], j] += X[:, k] * np.conj(F)
-            count[oi[o], j] += 1
+            sums.g_ff[:, oi[o], j] += np.abs(F) ** 2
+            sums.g_xx[:, oi[o], j] += np.abs(X[:, k]) ** 2
+            sums.g_xf[:, oi[o], j] += X[:, k] * np.conj(F)
+            sums.count[oi[o], j] += 1
         if keep_spectra:
-            kept.append((row, j, [oi[o] for o in h.output_point_id], F, X))
-    if not count.any():
-        kinds: dict[str, int] = {}
-        for r in log.reason:
-            kinds[r.split(":")[0]] = kinds.get(r.split(":")[0], 0) + 1
-        i = 0 if not len(log.reason) else next((k for k, a in enumerate(log.accepted) if not a), 0)
-        raise InputError(f"no hit was accepted: {len(log.reason)} hit(s) rejected, "
-                         f"{', '.join(f'{n} {k}' for k, n in sorted(kinds.items(), key=lambda kv: -kv[1]))}; the "
-                         f"first: point {log.input_point_id[i]} hit {int(log.hit[i])}: {log.reason[i]}")
-    keep_in = [j for j in range(ni) if count[:, j].any()]
-    dropped = tuple(inputs[j] for j in range(ni) if j not in keep_in)
-    if dropped:
-        warnings.warn(f"no accepted hit at point(s) {', '.join(dropped)}: no FRF for them", stacklevel=2)
-    count = count[:, keep_in]
-    g_ff, g_xx, g_xf = g_ff[:, :, keep_in], g_xx[:, :, keep_in], g_xf[:, :, keep_in]
-    inputs = [inputs[j] for j in keep_in]
-    missing = np.argwhere(count == 0)
-    if missing.size:
-        o, i = missing[0]
-        raise InputError(f"incomplete FRF matrix: no accepted hit at point {inputs[i]} measured at point {outputs[o]}")
-    H, coh = estimate(g_ff, g_xx, g_xf, estimator)
-    if not np.all(np.isfinite(H)):
-        bad = np.argwhere(~np.isfinite(H))[0]
-        raise InputError(f"FRF is undefined at {freq[bad[0]]:.4g} Hz (zero force or response spectrum) for "
-                         f"output {outputs[bad[1]]} / input {inputs[bad[2]]}")
-    table = points.require(list(dict.fromkeys(outputs + inputs)))
-    spectra = _hit_spectra(kept, keep_in, nf, no) if keep_spectra else None
-    s = FrfSet(frequency_hz=freq, frf=H, coherence=coh, output_point_id=outputs, input_point_id=inputs,
-               point_id=table.point_id, point_xy_m=table.point_xy_m, point_region=table.point_region,
-               frf_kind=FRF_KIND_OF_RESPONSE[h0.response_kind], estimator=estimator,
-               exponential_window_tau_s=tau, hits=log, n_averaged=count, spectra=spectra,
-               measured_direction=axes[0] if axes else "none")
-    return FrfResult(s, dropped, fw_s)
+            sums.kept.append((row, j, [oi[o] for o in h.output_point_id], F, X))
+    return sums
+
+
+def _none_accepted(log) -> InputError:
+    """The refusal when every hit was rejected: how many for each reason, and the first."""
+    kinds: dict[str, int] = {}
+    for r in log.reason:
+        kinds[r.split(":")[0]] = kinds.get(r.split(":")[0], 0) + 1
+    i = 0 if not len(log.reason) else next((k for k, a in enumerate(log.accepted) if not a), 0)
+    return InputError(f"no hit was accepted: {len(log.reason)} hit(s) rejected, "
+                      f"{', '.join(f'{n} {k}' for k, n in sorted(kinds.items(), key=lambda kv: -kv[1]))}; the "
+                      f"first: point {log.input_point_id[i]} hit {int(log.hit[i])}: {log.reason[i]}")
 
 
 def _hit_spectra(kept, keep_in, nf, no) -> HitSpectra:
