@@ -79,26 +79,7 @@ def plscf_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> Pole
         raise FitError(f"band holds {nf} lines, too few for model order {max_order} "
                        f"(need more than {P // 2})", place="option --max-order")
 
-    lags = np.arange(-p_max, p_max + 1)             # lag m = s - r, index m + p_max
-    Hk = np.moveaxis(H, 0, -1)                      # (n_o, n_i, nf)
-    rho = _exp_sums(np.ones((1, nf)), f, df, L, lags)[0].real
-    sig = _exp_sums(Hk.reshape(n_o * n_i, nf), f, df, L, lags).real.reshape(n_o, n_i, lags.size)
-    tau_series = (np.conj(Hk)[:, :, None, :] * Hk[:, None, :, :]).sum(axis=0)  # (n_i, n_i, nf)
-    tau = _exp_sums(tau_series.reshape(n_i * n_i, nf), f, df, L, lags).real.reshape(n_i, n_i, lags.size)
-
-    rs = np.arange(P)
-    lagidx = (rs[None, :] - rs[:, None]) + p_max    # [r, s] -> index of lag s - r
-    R = rho[lagidx]
-    T = np.transpose(tau[:, :, lagidx], (2, 0, 3, 1)).reshape(P * n_i, P * n_i)    # [(r,i), (s,j)]
-    try:
-        C = np.linalg.cholesky(R)
-    except np.linalg.LinAlgError:
-        R = R + np.eye(P) * 1e-12 * np.trace(R) / P
-        C = np.linalg.cholesky(R)
-    Cinv = sla.solve_triangular(C, np.eye(P), lower=True, check_finite=False)
-    G = _causal_factor(Cinv, sig, n_o, n_i)                    # (P n_o, P n_i), row r n_o + o
-    K = _border_products(G, degrees, n_o, n_i)
-    M = T                                                                # updated in place: T - sum G^T G
+    M, G, K, sig, Cinv = _reduced_normal_equations(H, f, df, L, degrees)   # M: updated in place per order
 
     orders, poles_out, vectors_out = [], [], []
     prev_roots = None
@@ -140,6 +121,38 @@ def plscf_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> Pole
     n_out, n_in = (n_i, n_o) if transposed else (n_o, n_i)
     return PoleSet("plscf", (float(band_hz[0]), float(band_hz[1])), orders, tuple(poles_out), tuple(vectors_out),
                    n_out, n_in, dt)
+
+
+def _reduced_normal_equations(H, f, df, L, degrees):
+    """The normal equations of the common-denominator LSCF with the numerators eliminated.
+
+    Returns ``(M, G, K, sig, Cinv)``: ``M`` = T (the (P n_i)^2 matrix of FRF products), from which
+    the caller subtracts ``G^T G`` order by order; ``G`` the causal factor ``C^{-1} S``, ``K`` its
+    border products, ``sig`` the FRF exponential sums, ``Cinv`` the inverse Cholesky factor of R.
+    """
+    nf, n_o, n_i = H.shape
+    p_max = int(degrees[-1])
+    P = p_max + 1
+    lags = np.arange(-p_max, p_max + 1)             # lag m = s - r, index m + p_max
+    Hk = np.moveaxis(H, 0, -1)                      # (n_o, n_i, nf)
+    rho = _exp_sums(np.ones((1, nf)), f, df, L, lags)[0].real
+    sig = _exp_sums(Hk.reshape(n_o * n_i, nf), f, df, L, lags).real.reshape(n_o, n_i, lags.size)
+    tau_series = (np.conj(Hk)[:, :, None, :] * Hk[:, None, :, :]).sum(axis=0)  # (n_i, n_i, nf)
+    tau = _exp_sums(tau_series.reshape(n_i * n_i, nf), f, df, L, lags).real.reshape(n_i, n_i, lags.size)
+
+    rs = np.arange(P)
+    lagidx = (rs[None, :] - rs[:, None]) + p_max    # [r, s] -> index of lag s - r
+    R = rho[lagidx]
+    T = np.transpose(tau[:, :, lagidx], (2, 0, 3, 1)).reshape(P * n_i, P * n_i)    # [(r,i), (s,j)]
+    try:
+        C = np.linalg.cholesky(R)
+    except np.linalg.LinAlgError:
+        R = R + np.eye(P) * 1e-12 * np.trace(R) / P
+        C = np.linalg.cholesky(R)
+    Cinv = sla.solve_triangular(C, np.eye(P), lower=True, check_finite=False)
+    G = _causal_factor(Cinv, sig, n_o, n_i)                    # (P n_o, P n_i), row r n_o + o
+    K = _border_products(G, degrees, n_o, n_i)
+    return T, G, K, sig, Cinv
 
 
 def _causal_factor(Cinv, sig, n_o, n_i, n_chunks=8):
