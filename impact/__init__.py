@@ -11,7 +11,14 @@ twist, sweet areas and comparisons (Kawazoe's method).
 from modalid import __version__
 
 from impact.conditions import Conditions, Swing
-from impact.result import Prediction
+
+
+def __getattr__(name):
+    """``impact.Prediction`` on first use (``impact --help`` imports no numerical module)."""
+    if name == "Prediction":
+        from impact.result import Prediction
+        return Prediction
+    raise AttributeError(f"module 'impact' has no attribute {name!r}")
 
 
 def predict(racket, points, conditions=None, **kw):

@@ -35,12 +35,10 @@ import numpy as np
 
 from modalid.errors import InputError
 
-# quantity (seed symbol) -> "above" (power: bigger is better) or "below" (smaller is better)
-SENSE = {"V_B": "above", "e": "above", "e_r": "above", "twist": "below", "vibration": "below"}
-MAP_QUANTITIES = tuple(SENSE)
+from impact.defaults import DEFAULT_MAP_STEP_M, MAP_QUANTITIES, SENSE  # noqa: F401  (re-exported)
 # default threshold when none is given: a fraction of the racket's best value on the face
 DEFAULT_FRACTION = {"above": 0.9, "below": 0.5}
-DEFAULT_STEP_M = 0.0025
+DEFAULT_STEP_M = DEFAULT_MAP_STEP_M
 DEFAULT_REFINE = 4
 REACH_RTOL = 1e-12
 _INSIDE_SCALE = 1.0 - 1e-6     # boundary points lie this far inside the rim (survives 9-digit CSVs)

@@ -11,7 +11,7 @@ import numpy as np
 from modalid.errors import InputError
 from modalid.io.table import read_table
 
-DEFAULT_CENTERLINE_POINTS = 41
+from impact.defaults import DEFAULT_CENTERLINE_POINTS  # noqa: F401  (re-exported)
 #: the most impact points of one grid (a 0.2 mm grid over a tennis head; the approximate method takes about
 #: 10 s and 2 GB for them)
 MAX_GRID_POINTS = 2_000_000

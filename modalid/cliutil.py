@@ -137,17 +137,36 @@ def _warning_collector(prog, pending: list):
     return show
 
 
-def build_parser(prog: str, description: str, commands: dict[str, tuple[str, str]]):
+def _chosen_command(argv, commands) -> str | None:
+    """The command named on the command line (its first word not an option), if it is registered."""
+    for a in argv:
+        if a == "--":
+            return None
+        if not a.startswith("-"):
+            return a if a in commands else None
+    return None
+
+
+def build_parser(prog: str, description: str, commands: dict[str, tuple[str, str]], argv=None):
     """Build the top-level parser from a registry ``name -> (module, help)``.
 
     Each module defines ``configure(parser)`` (adds its arguments) and
-    ``run(args) -> int | None``; heavy imports stay inside ``run``.
+    ``run(args) -> int | None``; heavy imports stay inside ``run``.  Only the
+    module of the command named in ``argv`` is imported and configured (the
+    others are listed by their registry help), so ``PROG --help`` imports no
+    command and ``PROG CMD --help`` imports ``CMD``'s module only
+    (``tests/test_startup_imports.py``).  ``argv=None`` configures every
+    command (the documentation's command reference).
     """
+    chosen = None if argv is None else _chosen_command(list(argv), commands)
     parser = OneLineParser(prog=prog, description=description)
     from modalid import __version__
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for name, (module, help_text) in commands.items():
+        if argv is not None and name != chosen:
+            sub.add_parser(name, help=help_text, description=help_text)
+            continue
         mod = importlib.import_module(module)
         p = sub.add_parser(name, help=help_text, description=(mod.__doc__ or help_text).strip().splitlines()[0])
         mod.configure(p)
@@ -168,7 +187,7 @@ def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], a
         with warnings.catch_warnings(), _terminate_as_exception():
             warnings.simplefilter("default")
             warnings.showwarning = _warning_collector(prog, pending)
-            parser = build_parser(prog, description, commands)
+            parser = build_parser(prog, description, commands, sys.argv[1:] if argv is None else argv)
             args = parser.parse_args(argv)
             if getattr(args, "_run", None) is None:
                 parser.print_help(sys.stderr)

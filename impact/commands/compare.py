@@ -27,14 +27,14 @@ FILES = ("e_r_centreline.png", "e_centreline.png", "V_B_centreline.png", "sweet_
 
 
 def configure(p):
-    from impact.maps import DEFAULT_STEP_M
+    from impact.defaults import DEFAULT_MAP_STEP_M as DEFAULT_STEP_M
     p.add_argument("rackets", nargs="+", metavar="RACKET.h5", help="racket model files to compare")
     p.add_argument("--reference", metavar="REF.h5",
                    help="the reference racket (default: the first racket); it may be one of the rackets")
     p.add_argument("--grid-step-m", type=float, default=DEFAULT_STEP_M, metavar="S",
                    help=f"grid step of the sweet-area maps (default {DEFAULT_STEP_M:g} m)")
     add_condition_arguments(p)
-    from impact.commands.predict import add_confidence_argument
+    from impact.commands.options import add_confidence_argument
     add_confidence_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
 

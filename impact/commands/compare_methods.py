@@ -15,7 +15,8 @@ from impact.commands.options import add_condition_arguments, conditions_from_arg
 
 
 def configure(p):
-    from impact.timedomain.compare_methods import DEFAULT_CENTRELINE_POINTS, DEFAULT_GRID_STEP_M
+    from impact.defaults import DEFAULT_CENTERLINE_POINTS as DEFAULT_CENTRELINE_POINTS
+    from impact.defaults import DEFAULT_METHODS_GRID_STEP_M as DEFAULT_GRID_STEP_M
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
     p.add_argument("--centerline", type=int, default=DEFAULT_CENTRELINE_POINTS, metavar="N",
                    help=f"points along the long axis, rim to rim (default {DEFAULT_CENTRELINE_POINTS})")

@@ -24,7 +24,7 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def configure(p):
-    from impact.maps import DEFAULT_STEP_M, MAP_QUANTITIES
+    from impact.defaults import DEFAULT_MAP_STEP_M as DEFAULT_STEP_M, MAP_QUANTITIES
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
     p.add_argument("--quantity", choices=MAP_QUANTITIES, default="V_B",
                    help="quantity to map (default V_B); twist and vibration: the sweet area is where they stay "
@@ -38,7 +38,7 @@ def configure(p):
     p.add_argument("--grid-step-m", type=float, default=DEFAULT_STEP_M, metavar="S",
                    help=f"grid step of the map (default {DEFAULT_STEP_M:g} m)")
     add_condition_arguments(p)
-    from impact.commands.predict import add_confidence_argument
+    from impact.commands.options import add_confidence_argument
     add_confidence_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="MAP.png",
                    help="the figure (.png, .svg or .pdf); MAP.csv is written beside it")

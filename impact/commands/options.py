@@ -86,3 +86,10 @@ def conditions_from_args(args) -> Conditions:
     except InputError as exc:
         place = names.get(exc.place, exc.place)
         raise InputError(exc.problem, place=f"option {place}") from None
+
+
+def add_confidence_argument(p):
+    """--confidence C: intervals from the model's bootstrap replicas (docs/uncertainty.rst)."""
+    p.add_argument("--confidence", type=float, default=None, metavar="C",
+                   help="add C-level intervals (e.g. 0.95) from the model's bootstrap replicas "
+                        "('modalid fit/stringbed --bootstrap N')")

@@ -13,8 +13,8 @@ outside the head ellipse are flagged ``outside_face`` and have no values.
 """
 from __future__ import annotations
 
-from impact.commands.options import add_condition_arguments, conditions_from_args
-from impact.points import DEFAULT_CENTERLINE_POINTS
+from impact.commands.options import add_condition_arguments, add_confidence_argument, conditions_from_args
+from impact.defaults import DEFAULT_CENTERLINE_POINTS
 
 
 def configure(p):
@@ -34,13 +34,6 @@ def configure(p):
                         "histories of each point (CSV + PNG) into DIR")
     add_confidence_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="PREDICTIONS.csv")
-
-
-def add_confidence_argument(p):
-    """--confidence C: intervals from the model's bootstrap replicas (docs/uncertainty.rst)."""
-    p.add_argument("--confidence", type=float, default=None, metavar="C",
-                   help="add C-level intervals (e.g. 0.95) from the model's bootstrap replicas "
-                        "('modalid fit/stringbed --bootstrap N')")
 
 
 def points_from_args(args, props):

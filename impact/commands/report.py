@@ -32,7 +32,7 @@ def configure(p):
     p.add_argument("racket", metavar="RACKET.h5", help="racket model file (with /properties and /stringbed)")
     p.add_argument("--rebound-tests", required=True, metavar="REBOUND.csv",
                    help="rebound tests on the free racket: x_m,y_m,inbound_speed_m_per_s,rebound_speed_m_per_s")
-    from impact.commands.predict import add_confidence_argument
+    from impact.commands.options import add_confidence_argument
     add_confidence_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
 

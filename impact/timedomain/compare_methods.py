@@ -23,9 +23,9 @@ import numpy as np
 from impact.timedomain.quantities import QUANTITIES, SYMBOLS, quantity  # noqa: F401  (re-exported)
 from modalid.errors import InputError
 
-METHOD_NAMES = ("approximate", "timedomain")
-DEFAULT_CENTRELINE_POINTS = 41
-DEFAULT_GRID_STEP_M = 0.01
+from impact.conditions import METHODS as METHOD_NAMES  # noqa: F401  (re-exported)
+from impact.defaults import DEFAULT_CENTERLINE_POINTS as DEFAULT_CENTRELINE_POINTS
+from impact.defaults import DEFAULT_METHODS_GRID_STEP_M as DEFAULT_GRID_STEP_M
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,8 +28,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from modalid.identify.pipeline import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER
-from modalid.identify.stabilization import AutoRule
+from modalid.identify.defaults import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER
+from modalid.identify.rules import AutoRule
 from modalid.identify.threads import DEFAULT_BLAS_THREADS
 
 _RULE = AutoRule()

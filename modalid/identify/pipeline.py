@@ -52,10 +52,9 @@ from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
 from modalid.identify.stabilization import AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual, stabilize
 from modalid.identify.synth import kind_factor, modal_from_poles
+from modalid.identify.defaults import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER  # noqa: F401  (re-exported)
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
-DEFAULT_MAX_ORDER = 100
-DEFAULT_EDGE_MARGIN = 0.15
 REFINE_SPREAD = 0.05      # refine a pole when its cluster's damping ratios spread by more (IQR / median)
 
 

@@ -4,10 +4,9 @@ See :mod:`modalid.identify.stabilization` for the rule the settings belong to.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
-
-import numpy as np
 
 from modalid.errors import FitError
 
@@ -62,7 +61,7 @@ class AutoRule:
                 raise FitError(f"must lie in {'[' if incl else '('}{lo:g}, {hi:g}], got {v:g}", place=f"option {opt}")
             object.__setattr__(self, name, v)
         g = float(self.min_gain)
-        if not (np.isfinite(g) and g >= 1.0):
+        if not (math.isfinite(g) and g >= 1.0):
             raise FitError(f"must be a number >= 1, got {g:g}", place="option --min-gain")
         object.__setattr__(self, "min_gain", g)
         if int(self.min_orders) != self.min_orders or self.min_orders < 1:
@@ -94,7 +93,9 @@ class Diagram:
     status: Any
     tolerances: Tolerances = field(default_factory=Tolerances)
 
-    def stable(self, levels=("s",)) -> np.ndarray:
+    def stable(self, levels=("s",)):
+        """Boolean (n,) mask of the poles whose status is in ``levels``."""
+        import numpy as np          # this module stays free of numpy at import: the fit's --help reads its defaults
         return np.isin(self.status, levels)
 
 
