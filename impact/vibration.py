@@ -169,6 +169,64 @@ def vibration_energy(shape_at_impact, spectrum_n_s):
 MAX_FACE_POINTS = 5000
 
 
+class _Polyharmonic:
+    """Interpolating polyharmonic spline with a linear tail (no smoothing), over points of 1 or 2 dimensions.
+
+    The interpolant of :class:`scipy.interpolate.RBFInterpolator` with ``degree=1`` and
+    ``smoothing=0`` (the same linear system, written here in NumPy so that a prediction
+    does not import scipy.interpolate: a third of its start-up).
+
+    Notes
+    -----
+    With kernel phi(r) = r^2 log r (``"thin_plate_spline"``) or r^3 (``"cubic"``),
+    the interpolant s(x) = sum_i w_i phi(|x - x_i|) + c_0 + c^T x solves
+
+    .. math:: \\begin{bmatrix} K & P \\\\ P^T & 0 \\end{bmatrix}
+              \\begin{bmatrix} w \\\\ c \\end{bmatrix} = \\begin{bmatrix} f \\\\ 0 \\end{bmatrix},
+              \\quad K_{ij} = \\phi(|x_i - x_j|),\\ P = [1, x]
+
+    (Duchon 1977; Wahba, *Spline Models for Observational Data*, 1990, ch. 2).  The
+    monomials are taken in coordinates shifted to the centre of the points and scaled
+    by their half-range, as SciPy does, for the conditioning.
+    """
+
+    def __init__(self, x, values, kernel):
+        self._x = np.asarray(x, dtype=float)
+        self._kernel = kernel
+        lo, hi = self._x.min(axis=0), self._x.max(axis=0)
+        self._shift = (lo + hi) / 2
+        scale = (hi - lo) / 2
+        self._scale = np.where(scale > 0, scale, 1.0)
+        n, p = len(self._x), self._x.shape[1] + 1
+        a = np.zeros((n + p, n + p))
+        a[:n, :n] = self._phi(self._x)
+        a[:n, n:] = self._poly(self._x)
+        a[n:, :n] = a[:n, n:].T
+        f = np.asarray(values, dtype=float).reshape(n, -1)
+        rhs = np.zeros((n + p, f.shape[1]))
+        rhs[:n] = f
+        coef = np.linalg.solve(a, rhs)
+        self._w, self._c = coef[:n], coef[n:]
+
+    def _poly(self, x):
+        return np.column_stack([np.ones(len(x)), (x - self._shift) / self._scale])
+
+    def _phi(self, x):
+        r = np.sqrt(((x[:, None, :] - self._x[None, :, :]) ** 2).sum(-1))
+        if self._kernel == "cubic":
+            return r ** 3
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(r > 0, r * r * np.log(np.where(r > 0, r, 1.0)), 0.0)
+
+    def __call__(self, x, chunk=20_000):
+        x = np.asarray(x, dtype=float)
+        out = np.empty((len(x), self._w.shape[1]))
+        for i in range(0, len(x), chunk):      # the (chunk, n) kernel matrix bounds the memory
+            xi = x[i:i + chunk]
+            out[i:i + chunk] = self._phi(xi) @ self._w + self._poly(xi) @ self._c
+        return out
+
+
 class FaceShapes:
     """Mode shapes interpolated over the face from a modal model's face points.
 
@@ -206,15 +264,14 @@ class FaceShapes:
             _, sv, vt = np.linalg.svd(xy - c, full_matrices=False)
             self._centre = c
             self._dir = vt[0]
-            from scipy.interpolate import RBFInterpolator
             if len(xy) >= 3 and sv[1] > 1e-6 * sv[0]:
                 self._mode = "tps"
-                self._rbf = RBFInterpolator(xy, phi, kernel="thin_plate_spline", degree=1, smoothing=0.0)
+                self._rbf = _Polyharmonic(xy, phi, "thin_plate_spline")
             else:
                 self._mode = "line"
                 s = (xy - c) @ self._dir
                 # 1-D polyharmonic r^3 + linear tail = natural cubic spline
-                self._rbf = RBFInterpolator(s[:, None], phi, kernel="cubic", degree=1, smoothing=0.0)
+                self._rbf = _Polyharmonic(s[:, None], phi, "cubic")
 
     @property
     def method(self) -> str:
