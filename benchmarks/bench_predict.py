@@ -1,5 +1,5 @@
-"""Benchmark: the vectorised prediction chain on a 1 mm grid over the face vs the same
-equations evaluated point by point in a Python loop.
+"""Benchmark: the vectorised prediction chain on a 1 mm grid over the face vs the library's
+approximate method called point by point in a Python loop.
 
     .venv/bin/python benchmarks/bench_predict.py [--step-m 0.001] [--loop-points 2000]
 
@@ -19,9 +19,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "impact"))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
-from impact import Conditions, contact, restitution, stability, swing, vibration  # noqa: E402
+from impact import Conditions, approximate  # noqa: E402
 from impact.chain import predict  # noqa: E402
-from impact.massprops import rigid_body  # noqa: E402
 from impact.points import face_grid  # noqa: E402
 
 
@@ -29,43 +28,19 @@ def racket_with_modes():
     """IS-10 with four modes of plausible shapes (Table 2 frequencies), 27 face + 2 frame points."""
     p = is10_properties()
     xc = p.head_center_from_butt_m
-    fields = [lambda x, y: 2.5 * (x - 0.52) / 0.2,                     # bending 1, node near the centre
-              lambda x, y: 4.0 * y / 0.13,                             # torsion
-              lambda x, y: 3.0 * ((x - xc) / 0.17) ** 2 - 1.0,         # bending 2
-              lambda x, y: 3.0 * (y / 0.13) * (x - xc) / 0.17]
+    fields = [lambda x, y: 1.2 * (x - 0.52) / 0.2,                     # bending 1, node near the centre
+              lambda x, y: 2.0 * y / 0.13,                             # torsion
+              lambda x, y: 1.5 * ((x - xc) / 0.17) ** 2 - 0.5,         # bending 2
+              lambda x, y: 1.5 * (y / 0.13) * (x - xc) / 0.17]
     return is10(modal=modal_from_fields(p, [205.0, 400.0, 493.0, 532.0], fields))
 
 
 def loop_predict(model, xy, cond):
-    """The same equations, one point at a time (scalars through the same pure functions)."""
-    props, sb, modal = model.properties, model.stringbed, model.modal
-    body = rigid_body(props, cond.grip, cond.hand_mass_kg)
-    shapes = vibration.face_shapes(modal)
-    freq = modal.natural_frequency_hz
-    m_b = model.ball.mass_kg
+    """The library's approximate method called one point at a time (what a Python loop over points costs)."""
     out = []
-    for x, y in xy:
-        m_r = body.reduced_mass(x, y)
-        v_r = swing.racket_speed_of(props, x, cond.swing)
-        U = contact.approach_speed(cond.ball_speed_m_per_s, v_r)
-        e_bg = contact.string_bed_cor(sb, U)
-        C = contact.contact_constant(U, e_bg, m_b, m_r)
-        K = contact.contact_stiffness(C, sb)
-        fm = contact.mean_force(C, K)
-        tc = contact.contact_time(K, m_b, m_r)
-        fmax = contact.peak_force(fm)
-        P = contact.impulse(U, e_bg, m_b, m_r)
-        d = contact.deformation(fmax, sb)
-        phi = shapes(np.array([[x, y]]))[0]
-        S = vibration.half_sine_spectrum(freq, fmax, tc)
-        e1 = vibration.vibration_energy(phi, S)
-        e0 = restitution.initial_energy(U, m_b, m_r)
-        e2 = restitution.string_bed_energy(e0, e_bg)
-        e_r, _ = restitution.cor(e_bg, e1, e0)
-        e = restitution.rebound_power(e_r, m_b, m_r)
-        vb = swing.ball_exit_speed(e, cond.ball_speed_m_per_s, v_r)
-        th = stability.twist_angle(y, P, tc, props.inertia_long_axis_kg_m2)
-        out.append((float(vb), float(th), float(e2), float(d[0])))
+    for p in xy:
+        pred = approximate.predict(model, p[None, :], cond)
+        out.append((pred["V_B"][0], pred["twist"][0]))
     return np.array(out)
 
 

@@ -29,18 +29,11 @@ import numpy as np
 
 from modalid.errors import InputError
 
-LOCATION_FRACTION = 0.6
-LOCATIONS = ("centre", "top", "throat")
+from impact.points import LOCATION_FRACTION, LOCATIONS, location_points  # noqa: F401  (re-exported)
+
 COMPARED = (("e_r", "cor"), ("e", "rebound_power"), ("V_B", "ball_exit_speed_m_per_s"))
 SUMMARY_COLUMNS = ("racket", "location", "quantity", "value", "ratio_to_reference")
 CENTRELINE_POINTS = 101
-
-
-def location_points(props) -> dict:
-    """The named locations (x, y) [m] of a racket: centre, top, throat."""
-    xc, a = props.head_center_from_butt_m, props.head_semi_axis_long_m
-    return {"centre": (xc, 0.0), "top": (xc + LOCATION_FRACTION * a, 0.0),
-            "throat": (xc - LOCATION_FRACTION * a, 0.0)}
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,6 +12,18 @@ from modalid.errors import InputError
 from modalid.io.table import read_table
 
 from impact.defaults import DEFAULT_CENTERLINE_POINTS  # noqa: F401  (re-exported)
+
+#: the named locations of a racket (``impact compare``, ``impact compare-methods``), on the long axis
+LOCATIONS = ("centre", "top", "throat")
+#: top and throat lie this fraction of the long semi-axis from the head centre
+LOCATION_FRACTION = 0.6
+
+
+def location_points(props) -> dict:
+    """The named locations (x, y) [m] of a racket: centre, top, throat."""
+    xc, a = props.head_center_from_butt_m, props.head_semi_axis_long_m
+    return {"centre": (xc, 0.0), "top": (xc + LOCATION_FRACTION * a, 0.0),
+            "throat": (xc - LOCATION_FRACTION * a, 0.0)}
 #: the most impact points of one grid (a 0.2 mm grid over a tennis head; the approximate method takes about
 #: 10 s and 2 GB for them)
 MAX_GRID_POINTS = 2_000_000

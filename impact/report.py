@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from impact.conditions import METHODS  # noqa: F401  (the methods compared, in this order; re-exported)
 from modalid.errors import InputError
 
 REBOUND_COLUMNS = ("x_m", "y_m", "inbound_speed_m_per_s", "rebound_speed_m_per_s")
-METHODS = ("approximate", "timedomain")
 REPORT_COLUMNS = ("x_m", "y_m", "inbound_speed_m_per_s", "measured_rebound_power",
                   "predicted_rebound_power_approximate", "predicted_rebound_power_timedomain",
                   "difference_approximate", "difference_timedomain")
@@ -234,8 +234,8 @@ def rebound_report(model, tests: ReboundTests, n_centreline=101) -> ReboundRepor
         i = int(np.flatnonzero(off)[0])
         raise InputError(f"({tests.x_m[i]:g}, {tests.y_m[i]:g}) m lies outside the head ellipse of {props.name}",
                          file=tests.path or None, place=f"line {int(tests.line[i])}")
-    from impact.timedomain.predict import predict_timedomain
-    runners = {"approximate": predict, "timedomain": lambda mdl, xy, c: predict_timedomain(mdl, xy, c, progress=False)}
+    options = {"approximate": {}, "timedomain": {"progress": False}}       # each method's own options
+    runners = {m: (lambda mdl, xy, c, m=m: predict(mdl, xy, c, method=m, **options[m])) for m in METHODS}
     predicted = {m: np.full(len(tests), np.nan) for m in METHODS}
     flags = {m: [()] * len(tests) for m in METHODS}
     speeds = tests.inbound_speed_m_per_s

@@ -5,7 +5,7 @@ A racket model built with ``--bootstrap`` holds N replicas of its modes
 string bed (/stringbed/replicas: law, e_BG, the ball's law).  Replica r of the
 modes and replica r of the string bed are one joint sample of the fitted model
 (the two come from independent measurements; when their counts differ the
-shorter set is reused cyclically).  The whole chain of :mod:`impact.chain` is
+shorter set is reused cyclically).  The whole chain of :mod:`impact.approximate` is
 evaluated for every replica -- jointly, not column by column, so that e_r, e,
 V_B, Tc and E1 of one replica belong together -- vectorised over replicas x
 points (no Python loop over either; the mode shapes of all replicas are
@@ -32,12 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from impact import contact, massprops, restitution, shape_error, stability, swing, vibration
+from impact import approximate, shape_error, vibration
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
-from modalid.laws import LAWS
-from modalid.laws import contact_stiffness as _laws_contact_stiffness
 from modalid.replicas import check_confidence, percentile_interval
 
 #: columns that carry an interval (those the replicas move); the issue's five first
@@ -131,18 +129,6 @@ def _stacked_params(beds, which):
     return {k: np.array([getattr(b, which)[k] for b in beds], float)[:, None] for k in keys}
 
 
-def _stiffness(law, params, C):
-    """K_GB (R, n) for replica-wise parameters (R, 1): closed forms broadcast, a root solve per element."""
-    from modalid.laws import _CLOSED_FORMS
-    if law in _CLOSED_FORMS:
-        return _laws_contact_stiffness(law, params, C)
-    flat = {k: np.broadcast_to(v, C.shape).ravel() for k, v in params.items()}
-    out = np.empty(C.size)
-    for i in range(C.size):      # pragma: no cover - every registered law has a closed form
-        out[i] = _laws_contact_stiffness(law, {k: v[i] for k, v in flat.items()}, C.ravel()[i])
-    return out.reshape(C.shape)
-
-
 def _replica_modal(model, inputs: ReplicaInputs, r: int):
     if inputs.frequency_hz is None:
         return model.modal
@@ -157,7 +143,7 @@ def replica_model(model, inputs: ReplicaInputs, r: int):
 
 
 def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_interpolation: bool = True) -> dict:
-    """Every numeric column (R, n) of the approximate method, all replicas at once (mirrors impact.chain)."""
+    """Every numeric column (R, n) of the approximate method, all replicas at once (:func:`impact.approximate.kernel`)."""
     props, modal = model.properties, model.modal
     beds = inputs.stringbeds
     sb = beds[0]
@@ -165,36 +151,10 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
         if b.law != sb.law or b.e_bg_model != sb.e_bg_model or b.ball_law != sb.ball_law:
             raise InputError("the string-bed replicas do not share one law", place="group /stringbed/replicas")
     R, n = inputs.n_replicas, len(xy)
-    m_b = model.ball.mass_kg
     on = props.on_face(xy[:, 0], xy[:, 1])
-    x, y = xy[on, 0], xy[on, 1]
-    body = massprops.rigid_body(props, cond.grip, cond.hand_mass_kg)
-    m_r = body.reduced_mass(x, y)
-    v_r = swing.racket_speed_of(props, x, cond.swing) if cond.racket_speed_m_per_s is None \
-        else np.full(x.shape, cond.racket_speed_m_per_s)
-    v = np.full(x.shape, cond.ball_speed_m_per_s)
-    U = contact.approach_speed(v, v_r)
-    icpt = np.array([b.e_bg_intercept for b in beds])[:, None]
-    slope = np.array([b.e_bg_slope_s_per_m for b in beds])[:, None]
-    e_bg = np.clip(icpt + slope * U[None, :], 0.0, 1.0)                    # (R, n_on)
-    C = contact.contact_constant(U[None, :], e_bg, m_b, m_r[None, :])
-    params = _stacked_params(beds, "params")
-    K = _stiffness(sb.law, params, C)
-    f_mean = contact.mean_force(C, K)
-    tc = contact.contact_time(K, m_b, m_r[None, :])
-    f_max = contact.peak_force(f_mean)
-    P = contact.impulse(U[None, :], e_bg, m_b, m_r[None, :])
-    d_tot = LAWS[sb.law].deflection(f_max, **params)
-    if sb.ball_law is None:
-        d_ball = np.full(d_tot.shape, np.nan)
-        d_str = d_ball.copy()
-    else:
-        d_ball = LAWS[sb.ball_law].deflection(f_max, **_stacked_params(beds, "ball_params"))
-        d_str = d_tot - d_ball
-    rigid = modal is None or modal.n_modes == 0
-    if rigid:
-        e1 = np.zeros((R, x.size))
-    else:
+    xy_on = xy[on]
+    freq = phi_j = None
+    if modal is not None and modal.n_modes:
         mask = modal.face_mask
         if inputs.mode_shape is None:
             phi_face = np.broadcast_to(np.asarray(modal.mode_shape)[mask][None], (R, int(mask.sum()), modal.n_modes))
@@ -204,33 +164,21 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
             freq = inputs.frequency_hz
         m = modal.n_modes
         stack = np.moveaxis(phi_face, 0, 1).reshape(int(mask.sum()), R * m)    # (n_face, R m): linear in the shapes
-        phi_j = vibration.FaceShapes(modal.point_xy_m[mask], stack)(np.column_stack([x, y]))
-        phi_j = np.moveaxis(phi_j.reshape(x.size, R, m), 1, 0)                 # (R, n_on, m)
+        phi_j = vibration.FaceShapes(modal.point_xy_m[mask], stack)(xy_on)
+        phi_j = np.moveaxis(phi_j.reshape(len(xy_on), R, m), 1, 0)             # (R, n_on, m)
         if shape_interpolation:                     # the error between the measured points (impact.shape_error)
-            sig = shape_error.interpolation_sigma(modal.point_xy_m[mask], np.asarray(modal.mode_shape)[mask],
-                                                  np.column_stack([x, y]))
-            phi_j = phi_j + shape_error.perturbations(sig, R, np.column_stack([x, y]), modal.point_xy_m[mask])
-        S = vibration.half_sine_spectrum(freq[:, None, :], f_max[..., None], tc[..., None])
-        e1 = vibration.vibration_energy(phi_j, S)
-    e0 = restitution.initial_energy(U, m_b, m_r)[None, :]
-    e2 = restitution.string_bed_energy(e0, e_bg)
-    e_r, clamped = restitution.cor(e_bg, e1, e0)
-    e1 = restitution.vibration_energy_within_budget(e1, e0, e2, clamped)      # as impact.chain
-    e = restitution.rebound_power(e_r, m_b, m_r[None, :])
-    v_b = swing.ball_exit_speed(e, v[None, :], v_r[None, :])
-    theta = stability.twist_angle(y[None, :], P, tc, props.inertia_long_axis_kg_m2)
-    values = {"ball_speed_m_per_s": v, "racket_speed_m_per_s": v_r, "approach_speed_m_per_s": U,
-              "reduced_mass_kg": m_r, "e_bg": e_bg, "stiffness_n_per_m": K, "contact_time_s": tc,
-              "mean_force_n": f_mean, "peak_force_n": f_max, "impulse_n_s": P, "deformation_m": d_tot,
-              "ball_deformation_m": d_ball, "string_deformation_m": d_str, "vibration_energy_j": e1,
-              "string_bed_energy_j": e2, "cor": e_r, "rebound_power": e, "ball_exit_speed_m_per_s": v_b,
-              "twist_angle_rad": theta}
+            sig = shape_error.interpolation_sigma(modal.point_xy_m[mask], np.asarray(modal.mode_shape)[mask], xy_on)
+            phi_j = phi_j + shape_error.perturbations(sig, R, xy_on, modal.point_xy_m[mask])
+    k = approximate.kernel(
+        **approximate.point_inputs(props, xy_on, cond), ball_mass_kg=model.ball.mass_kg, law=sb.law,
+        params=_stacked_params(beds, "params"), ball_law=sb.ball_law,
+        ball_params=None if sb.ball_law is None else _stacked_params(beds, "ball_params"),
+        e_bg_intercept=np.array([b.e_bg_intercept for b in beds])[:, None],
+        e_bg_slope_s_per_m=np.array([b.e_bg_slope_s_per_m for b in beds])[:, None], freq=freq, phi_j=phi_j)
     out = {"x_m": np.broadcast_to(xy[:, 0], (R, n)), "y_m": np.broadcast_to(xy[:, 1], (R, n))}
-    for name in COLUMNS[2:-1]:
-        col = np.full((R, n), np.nan)
-        col[:, on] = np.broadcast_to(values[name], (R, x.size))
-        out[name] = col
-    out["ball_speed_m_per_s"][:] = cond.ball_speed_m_per_s          # as impact.chain: known off the face too
+    for name in approximate.VALUE_COLUMNS:
+        out[name] = approximate.spread(on, np.broadcast_to(k[name], (R, len(xy_on))))
+    out["ball_speed_m_per_s"][:] = cond.ball_speed_m_per_s          # as impact.approximate: known off the face too
     return out
 
 
@@ -290,7 +238,8 @@ def predict_replicas(model, points, conditions: Conditions | None = None, per_re
         cols = {c: np.full((inputs.n_replicas, len(xy)), np.nan) for c in COLUMNS[:-1]}
         for r in tqdm(range(inputs.n_replicas), desc="replicas", unit="replica", leave=False,
                       disable=None if progress is None else not progress):
-            p = predict(replica_model(model, inputs, r), xy, conditions, keep_point_amplitudes=False)
+            options = {"keep_point_amplitudes": False} if conditions.method == "approximate" else {"progress": False}
+            p = predict(replica_model(model, inputs, r), xy, conditions, **options)
             for c in cols:
                 cols[c][r] = p.columns[c]
         notes = inputs.notes

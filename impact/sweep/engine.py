@@ -30,6 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from impact.result import COLUMNS
+
+#: each method's options in a sweep's workers (one process a worker, no bars)
+METHOD_OPTIONS = {"approximate": {"keep_point_amplitudes": False}, "timedomain": {"workers": 1, "progress": False}}
 from impact.sweep.spec import Variant, conditions_of, default_chunk_rows, fingerprint, resolve_points
 from modalid.errors import InputError, PhysicsWarning
 
@@ -142,7 +145,6 @@ def compute_rows(base, plan: Plan, r0: int, r1: int):
     import pyarrow as pa
 
     from impact.chain import predict
-    from impact.timedomain.predict import predict_timedomain
 
     n_pts, n_cond = plan.n_points, len(plan.condition_rows)
     parts = {c: [] for c in plan.columns}
@@ -158,10 +160,7 @@ def compute_rows(base, plan: Plan, r0: int, r1: int):
             row = plan.condition_rows[ic]
             cond = conditions_of(row, plan.method)
             xy = plan.xy[p0:p1]
-            if plan.method == "timedomain":
-                pred = predict_timedomain(models[iv], xy, cond, workers=1, progress=False)
-            else:
-                pred = predict(models[iv], xy, cond, keep_point_amplitudes=False)
+            pred = predict(models[iv], xy, cond, method=plan.method, **METHOD_OPTIONS[plan.method])
             n = len(xy)
             for c in plan.columns:
                 if c == "variant":

@@ -1,9 +1,9 @@
 """The approximate method against the time-domain simulation on one racket.
 
-Both methods (:func:`impact.chain.predict` with ``method="approximate"`` and
-:func:`impact.timedomain.predict.predict_timedomain`) at the same points and under the
+Both methods (:func:`impact.approximate.predict` and
+:func:`impact.timedomain.predict.timedomain_prediction`, the two entries of :data:`impact.chain.PREDICTORS`) at the same points and under the
 same conditions: along the centreline, over a grid across the face, and at the
-named locations (centre, top, throat of :func:`impact.compare.location_points`).
+named locations (centre, top, throat of :func:`impact.points.location_points`).
 Compared quantities: contact time Tc, the vibration energy ratio E1/E0, e_r, e
 and V_B.
 
@@ -23,7 +23,6 @@ import numpy as np
 from impact.timedomain.quantities import QUANTITIES, SYMBOLS, quantity  # noqa: F401  (re-exported)
 from modalid.errors import InputError
 
-from impact.conditions import METHODS as METHOD_NAMES  # noqa: F401  (re-exported)
 from impact.defaults import DEFAULT_CENTERLINE_POINTS as DEFAULT_CENTRELINE_POINTS
 from impact.defaults import DEFAULT_METHODS_GRID_STEP_M as DEFAULT_GRID_STEP_M
 
@@ -70,7 +69,7 @@ class MethodComparison:
         """
         import pandas as pd
 
-        from impact.compare import LOCATIONS
+        from impact.points import LOCATIONS
         frames = []
         for set_name, preds in self.sets.items():
             a = preds["approximate"]
@@ -86,7 +85,7 @@ class MethodComparison:
 
     def summary(self) -> list[dict]:
         """Rows: at each named location and over the face grid (mean and largest |difference|)."""
-        from impact.compare import LOCATIONS
+        from impact.points import LOCATIONS
         rows = []
         for sym, label, unit, scale in QUANTITIES:
             a, t = self.values("locations", sym, "approximate"), self.values("locations", sym, "timedomain")
@@ -191,13 +190,13 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
     progress, workers
         Of the time-domain integration (:func:`impact.timedomain.predict.integrate_all`).
     """
-    from impact.racket import load_racket
-    from impact.chain import predict as predict_approx
-    from impact.compare import LOCATIONS, location_points
+    from impact.approximate import predict as approximate_prediction
     from impact.conditions import Conditions
-    from impact.points import centerline, face_grid
+    from impact.invariants import check_before_writing
+    from impact.points import LOCATIONS, centerline, face_grid, location_points
+    from impact.racket import load_racket
     from impact.timedomain.history import impact_histories
-    from impact.timedomain.predict import predict_timedomain
+    from impact.timedomain.predict import timedomain_prediction
 
     model = load_racket(racket)
     cond = Conditions() if conditions is None else conditions
@@ -207,9 +206,10 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
            "locations": np.array([location_points(props)[k] for k in LOCATIONS])}
     sets = {}
     for name, xy in pts.items():
-        sets[name] = {"approximate": predict_approx(model, xy, cond),
-                      "timedomain": predict_timedomain(model, xy, dataclasses.replace(cond, method="timedomain"),
-                                                       progress=progress, workers=workers)}
+        td = timedomain_prediction(model, xy, dataclasses.replace(cond, method="timedomain"), progress=progress,
+                                   workers=workers)
+        sets[name] = {"approximate": check_before_writing(approximate_prediction(model, xy, cond), model),
+                      "timedomain": check_before_writing(td, model)}
     rigid = model.modal is None or model.modal.n_modes == 0
     return MethodComparison(racket=model.name, conditions=cond, sets=sets, grid_step_m=float(grid_step_m),
                             rigid=rigid, properties=props, clamped=clamped_check(model),

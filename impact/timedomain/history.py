@@ -92,8 +92,8 @@ def impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S):
         ``contact_time_s``, ``approximate_contact_time_s`` and ``index`` (the
         point's position in ``points``).
     """
+    from impact.approximate import predict as approximate_prediction
     from impact.racket import load_racket
-    from impact.chain import predict as predict_any
     from impact.timedomain.integrate import integrate
     from impact.timedomain.model import N_RIGID
     from impact.timedomain.predict import setup
@@ -112,7 +112,7 @@ def impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S):
     cond = dataclasses.replace(conditions, method="timedomain")
     batch, info = setup(model, xy, cond)
     res = integrate(batch, record=True, max_steps=info["max_steps"])
-    approx = predict_any(model, xy, dataclasses.replace(conditions, method="approximate"))
+    approx = approximate_prediction(model, xy, dataclasses.replace(conditions, method="approximate"))
     w = np.sqrt(batch.stiffness_diag[N_RIGID:])
     z = batch.damping_diag[N_RIGID:] / np.where(w > 0, 2 * w, 1.0)
     out = []

@@ -103,7 +103,7 @@ def page_html(cmp) -> str:
         figs.append(html.figure(fig, caption=f"{label} along the centreline by both methods"))
     sections.append(("Along the centreline", "".join(figs)))
     if cmp.histories:
-        from impact.compare import LOCATIONS
+        from impact.points import LOCATIONS
         from impact.timedomain.plots import plot_force_history, plot_mode_amplitudes
         figs = []
         for loc, h in zip(LOCATIONS, cmp.histories):

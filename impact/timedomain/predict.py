@@ -336,11 +336,22 @@ def predict_timedomain(racket, points, conditions: Conditions | None = None, *,
     conditions = Conditions() if conditions is None else conditions
     model = load_racket(racket)
     xy = _points(points)
+    pred = timedomain_prediction(model, xy, conditions, steps_per_contact=steps_per_contact, workers=workers,
+                                 chunk=chunk, progress=progress)
+    from impact.invariants import check_before_writing
+    return check_before_writing(pred, model)
+
+
+def timedomain_prediction(model, xy, conditions: Conditions, *, steps_per_contact: int = DEFAULT_STEPS_PER_CONTACT,
+                          workers=None, chunk: int = DEFAULT_CHUNK, progress=None) -> Prediction:
+    """The time-domain method on a checked model and points (n, 2): :data:`impact.chain.PREDICTORS` ``"timedomain"``.
+
+    The options as :func:`predict_timedomain`, which checks its inputs and then calls this.
+    """
     batch, info = setup(model, xy, conditions, steps_per_contact)
     res = integrate_all(batch, info["max_steps"], workers=workers, chunk=chunk, progress=progress)
     out = outcomes(batch, res, info, model.stringbed)
-    from impact.invariants import check_before_writing
-    return check_before_writing(_prediction(model, xy, conditions, info, out), model)
+    return _prediction(model, xy, conditions, info, out)
 
 
 def _prediction(model, xy, cond, info, out) -> Prediction:

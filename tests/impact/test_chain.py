@@ -3,7 +3,6 @@ refusals, and hypothesis property tests of the invariants over random rackets an
 from __future__ import annotations
 
 import sys
-import types
 from pathlib import Path
 
 import numpy as np
@@ -179,17 +178,36 @@ def test_single_point_and_empty_points():
     assert len(predict(is10(), np.zeros((0, 2)))) == 0
 
 
-def test_timedomain_dispatch(monkeypatch):
+def test_the_registry_dispatches_with_the_methods_own_options(monkeypatch):
+    import impact.chain as chain
+    from impact.conditions import METHODS
+    assert tuple(chain.PREDICTORS) == METHODS          # one vocabulary: the conditions' methods are the registry's
     calls = {}
 
-    def fake(racket, points, conditions):
-        calls["args"] = (racket.name, points.shape, conditions.method)
+    def fake(model, xy, conditions, **options):
+        calls["args"] = (model.name, xy.shape, conditions.method, options)
         return "td"
-    mod = types.ModuleType("impact.timedomain.predict")
-    mod.predict_timedomain = fake
-    monkeypatch.setitem(sys.modules, "impact.timedomain.predict", mod)
-    out = predict(is10(), [[0.5, 0.0]], Conditions(method="timedomain"))
-    assert out == "td" and calls["args"] == ("IS-10", (1, 2), "timedomain")
+    monkeypatch.setitem(chain.PREDICTORS, "timedomain", fake)
+    out = predict(is10(), [[0.5, 0.0]], Conditions(method="timedomain"), workers=1, progress=False)
+    assert out == "td" and calls["args"] == ("IS-10", (1, 2), "timedomain", {"workers": 1, "progress": False})
+    calls.clear()
+    assert predict(is10(), [[0.5, 0.0]], Conditions(), method="timedomain") == "td"    # method= overrides
+    assert calls["args"][2] == "timedomain"
+    with pytest.raises(InputError, match="must be one of approximate, timedomain"):
+        predict(is10(), [[0.5, 0.0]], Conditions(), method="exact")
+
+
+def test_the_timedomain_module_does_not_import_the_chain():
+    """The arrow runs one way: impact.chain dispatches to impact.timedomain, never back."""
+    import ast
+    from pathlib import Path
+    import impact
+    root = Path(impact.__file__).parent / "timedomain"
+    for f in root.glob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                assert node.module not in ("impact.chain", "impact.compare"), f"{f.name} imports {node.module}"
+                assert not (node.module == "impact" and any(a.name in ("chain", "compare") for a in node.names))
 
 
 def test_point_amplitudes_dropped_for_large_batches():
