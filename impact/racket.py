@@ -2,11 +2,15 @@
 from __future__ import annotations
 
 import os
+import weakref
 
 import numpy as np
 
 from modalid.data import RacketModel
 from modalid.errors import InputError
+
+#: the models load_racket has checked (a RacketModel is frozen: checked once, it stays good)
+_READY: "weakref.WeakSet" = weakref.WeakSet()
 
 STRINGBED_HINT = ("add the default one with 'modalid stringbed --default -o SB.h5' then "
                   "'modalid build PROPERTIES.toml ... --stringbed SB.h5 -o RACKET.h5'")
@@ -20,7 +24,15 @@ def load_racket(racket) -> RacketModel:
     InputError / SchemaError
         A file that is not a racket model, or a model without /properties or
         /stringbed (the message says how to add the default string bed).
+
+    Notes
+    -----
+    A model that passed once is remembered (weakly) and not checked again: the commands
+    load the model at their boundary, and the library calls beneath them (the chain, the
+    maps, the sweet spots) hand it on.
     """
+    if isinstance(racket, RacketModel) and racket in _READY:
+        return racket
     if isinstance(racket, RacketModel):
         model, where = racket, None
         from modalid.model.checks import check_model
@@ -48,4 +60,5 @@ def load_racket(racket) -> RacketModel:
     if model.modal is not None and model.modal.n_modes > 0 and not np.any(model.modal.face_mask):
         raise InputError("no point of /modal is on the face (region 'face'), so the mode shapes cannot be "
                          "interpolated at impact points", file=where, place="group /modal")
+    _READY.add(model)
     return model

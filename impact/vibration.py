@@ -212,11 +212,17 @@ class _Polyharmonic:
         return np.column_stack([np.ones(len(x)), (x - self._shift) / self._scale])
 
     def _phi(self, x):
-        r = np.sqrt(((x[:, None, :] - self._x[None, :, :]) ** 2).sum(-1))
+        r2 = np.zeros((len(x), len(self._x)))
+        for k in range(x.shape[1]):
+            d = np.subtract.outer(x[:, k], self._x[:, k])
+            d *= d
+            r2 += d
         if self._kernel == "cubic":
-            return r ** 3
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(r > 0, r * r * np.log(np.where(r > 0, r, 1.0)), 0.0)
+            return r2 * np.sqrt(r2)
+        out = np.log(np.where(r2 > 0, r2, 1.0))       # r^2 log r = r^2 log(r^2) / 2, 0 at r = 0
+        out *= r2
+        out *= 0.5
+        return out
 
     def __call__(self, x, chunk=20_000):
         x = np.asarray(x, dtype=float)

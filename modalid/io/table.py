@@ -179,25 +179,78 @@ def _cells(values, float_format: str) -> list:
     return out
 
 
-def table_text(columns: dict, float_format: str = "%.9g") -> str:
+def table_text(columns: dict, float_format: str = "%.9g", chunk: int = 20_000) -> str:
     """The CSV text of columns (equal-length sequences), in dict order.
 
     The same text as ``pandas.DataFrame(columns).to_csv(index=False, float_format=...)``:
     a header line, one line a row (each ending in a line feed), floats with
     ``float_format`` (NaN empty), integers and booleans with ``str``, text quoted when it
-    holds a comma, a quote or a line break -- formatted a column at a time by Python's own
-    ``%``, each distinct value of a column with few of them once (about 4 x faster than
-    pandas, which formats value by value through its writer; ``benchmarks/bench_csv.py``).
+    holds a comma, a quote or a line break.  Rows are formatted ``chunk`` at a time by one
+    ``%`` template a row (each float through ``float_format``, the text cells as they are,
+    a column of NaN as empty cells); a row with a NaN elsewhere takes the cell-by-cell
+    path.  About 8 x faster than pandas, which formats value by value through its writer
+    (``benchmarks/bench_csv.py``).
     """
     names = list(columns)
-    cells = [_cells(columns[k], float_format) for k in names]
-    n = {len(c) for c in cells}
-    if len(n) > 1:
-        raise ValueError(f"columns have different lengths {sorted(n)}")
     head = ",".join(_cells(np.array(names, dtype=object), float_format))
-    if not names or not cells[0]:
+    cols = [_column(columns[k]) for k in names]
+    lengths = {len(c) for c in cols}
+    if len(lengths) > 1:
+        raise ValueError(f"columns have different lengths {sorted(lengths)}")
+    n = lengths.pop() if lengths else 0
+    if not names or n == 0:
         return head + "\n"
-    return head + "\n" + "\n".join(map(",".join, zip(*cells))) + "\n"
+    template, values, floats = [], [], []
+    for c in cols:
+        if isinstance(c, np.ndarray) and c.dtype.kind == "f" and not np.isnan(c).all():
+            template.append(float_format)
+            floats.append(c)
+        elif isinstance(c, np.ndarray) and c.dtype.kind == "f":
+            template.append("")                       # a column of NaN: empty cells
+            c = None
+        else:
+            template.append("%s")
+            c = _cells(c, float_format)
+        values.append(c)
+    template = ",".join(t.replace("%", "%%") if t not in (float_format, "%s") else t for t in template) + "\n"
+    nan_row = np.zeros(n, bool)
+    for f in floats:
+        nan_row |= np.isnan(f)
+    parts = [head + "\n"]
+    used = [v for v in values if v is not None]
+    for i in range(0, n, chunk):
+        j = min(i + chunk, n)
+        rows = zip(*[v[i:j].tolist() if isinstance(v, np.ndarray) else v[i:j] for v in used])
+        if not nan_row[i:j].any():
+            parts.append("".join(map(template.__mod__, rows)))
+            continue
+        slow = nan_row[i:j].tolist()
+        kinds = [isinstance(v, np.ndarray) for v in values]
+        for row, s in zip(rows, slow):
+            if not s:
+                parts.append(template % row)
+                continue
+            it = iter(row)
+            cells = []
+            for k, v in zip(kinds, values):
+                if v is None:
+                    cells.append("")
+                    continue
+                x = next(it)
+                cells.append(("" if x != x else float_format % x) if k else x)
+            parts.append(",".join(cells) + "\n")
+    return "".join(parts)
+
+
+def _column(values):
+    """A column as a 1-D float array (numbers, None as NaN) or as its CSV cells."""
+    a = values if isinstance(values, np.ndarray) else np.asarray(values)
+    if a.dtype.kind == "O" and all(v is None or (isinstance(v, (int, float, np.number)) and not isinstance(v, bool))
+                                   for v in a.tolist()):
+        a = np.array([np.nan if v is None else v for v in a.tolist()], dtype=float)   # as pandas: None -> NaN
+    if a.ndim != 1:
+        raise ValueError(f"a column must be one-dimensional, got shape {a.shape}")
+    return a.astype(float) if a.dtype.kind == "f" and a.dtype != np.float64 else a
 
 
 def write_table(path, columns: dict, float_format: str = "%.9g") -> None:

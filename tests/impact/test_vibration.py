@@ -182,3 +182,25 @@ def test_interpolation_is_exact_at_random_face_layouts(seed, n):
     assert np.allclose(fs(xy), phi, atol=1e-7 * max(1.0, np.abs(phi).max()))
     S = vibration.half_sine_spectrum(np.array([205.0, 400.0])[None], 1300.0, rng.uniform(0.002, 0.006))
     assert np.all(vibration.vibration_energy(fs(xy), S) >= 0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_polyharmonic_spline_is_scipys_rbf_interpolator(seed):
+    """The NumPy spline of FaceShapes against scipy.interpolate.RBFInterpolator (the same system): equal to
+    rounding, exact at the data points; 2-D thin plate and 1-D cubic."""
+    from scipy.interpolate import RBFInterpolator
+
+    from impact.vibration import _Polyharmonic
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-0.1, 0.1, (25, 2)) + [0.5, 0.0]
+    f = rng.normal(size=(25, 3))
+    q = rng.uniform(-0.12, 0.12, (500, 2)) + [0.5, 0.0]
+    want = RBFInterpolator(xy, f, kernel="thin_plate_spline", degree=1, smoothing=0.0)(q)
+    spline = _Polyharmonic(xy, f, "thin_plate_spline")
+    np.testing.assert_allclose(spline(q), want, rtol=0, atol=1e-9 * np.abs(want).max())
+    np.testing.assert_allclose(spline(xy), f, rtol=0, atol=1e-9)
+    s = np.sort(rng.uniform(0.0, 0.3, (7, 1)), axis=0)
+    want = RBFInterpolator(s, f[:7], kernel="cubic", degree=1, smoothing=0.0)(q[:, :1] - 0.5)
+    np.testing.assert_allclose(_Polyharmonic(s, f[:7], "cubic")(q[:, :1] - 0.5), want, rtol=0,
+                               atol=1e-9 * np.abs(want).max())
+    assert np.allclose(spline(q, chunk=7), spline(q), rtol=0, atol=1e-12)     # chunks change nothing
