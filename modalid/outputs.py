@@ -20,8 +20,15 @@ Every command writes through :func:`atomic_path` (one file) or
   a lock on the destination folders (concurrent runs writing the same set leave
   the set of one of them) with SIGINT/SIGTERM held back during the renames.  A
   crash or a refusal removes the temporary files and the folders the set made.
-* **No temporary file outlives its process.**  Temporary files are named
-  ``.NAME.modalid-tmp-HOST-PID-RANDOM.SUFFIX.tmp``.  An exception, SIGINT or
+* **No temporary file outlives its process.**  On Linux an output is written
+  to an unnamed file in its destination folder (``open(FOLDER, O_TMPFILE)``; the
+  writers get its path ``/proc/self/fd/N``), which has no name until the set is
+  committed: a process killed, even by SIGKILL, while it writes leaves nothing
+  behind, the kernel frees the file.  At the commit each file is linked to a
+  temporary name (``linkat``) and renamed over its target, with SIGINT, SIGTERM
+  and SIGHUP held back.  Where ``O_TMPFILE`` is not available (another system, a
+  file system without it), and for that instant of the commit, temporary files are
+  named ``.NAME.modalid-tmp-HOST-PID-RANDOM.SUFFIX.tmp``.  An exception, SIGINT or
   SIGTERM (``modalid.cliutil`` turns it into an exception) removes them at once;
   after a SIGKILL, the next run of any command removes every temporary file whose
   process is dead (the register lists the folders where live ones may be), and
@@ -59,6 +66,7 @@ REGISTER_LIMIT = 5000            # files remembered; the oldest are forgotten be
 _HOST = re.sub(r"[^A-Za-z0-9]", "_", socket.gethostname())[:32] or "host"
 _TMP_RE = re.compile(r"^\..*\." + TMP_TAG + r"-(?P<host>[A-Za-z0-9_]+)-(?P<pid>\d+)-[0-9a-f]+(\..*)?\.tmp$")
 _ACTIVE: set[str] = set()        # temporary paths of the open sets of this process
+_PROC_FD = "/proc/self/fd"
 _LOCAL = threading.local()
 
 
@@ -114,6 +122,34 @@ def _tmp_name(final: Path, suffix: str) -> str:
         base = enc[:80].decode("utf-8", "ignore")
     suffix = suffix if len(suffix.encode()) <= 16 else ""
     return f".{base}.{TMP_TAG}-{_HOST}-{os.getpid()}-{secrets.token_hex(4)}{suffix}.tmp"
+
+
+def _unnamed_file(folder: Path):
+    """(fd, path) of a new unnamed file in ``folder`` (Linux ``O_TMPFILE``), or None where that is not possible."""
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None or not os.path.isdir(_PROC_FD):
+        return None
+    try:
+        fd = os.open(folder, flag | os.O_RDWR, 0o600)
+    except OSError:              # EOPNOTSUPP, EISDIR (an old kernel), EINVAL ...: the named temporary file
+        return None
+    path = Path(f"{_PROC_FD}/{fd}")
+    try:
+        os.stat(path)
+    except OSError:              # pragma: no cover - /proc not mounted for this process
+        os.close(fd)
+        return None
+    return fd, path
+
+
+def _link_fd(fd: int, name: Path) -> None:
+    """``linkat(/proc/self/fd/FD, NAME, AT_SYMLINK_FOLLOW)``: a name for an unnamed file (os.link calls plain
+    link(2) unless a directory descriptor is given, and link(2) would link the /proc entry itself)."""
+    proc = os.open(_PROC_FD, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        os.link(str(fd), name, src_dir_fd=proc, follow_symlinks=True)
+    finally:
+        os.close(proc)
 
 
 def _make_dirs(folder: Path) -> list[Path]:
@@ -431,6 +467,7 @@ class OutputSet:
         self._pending: list[tuple[Path, Path, bool, Path]] = []    # (temporary, absolute final, named, as given)
         self._created_dirs: list[Path] = []
         self._noted_dirs: set[Path] = set()
+        self._fds: dict[str, int] = {}       # temporary path /proc/self/fd/N -> N of an unnamed (O_TMPFILE) file
 
     def add(self, path, named: bool | None = None) -> Path:
         """Check ``path`` and return the temporary file to write it to.
@@ -453,20 +490,49 @@ class OutputSet:
                 if reg.ok:
                     reg.note_temp_dir(final.parent)
             self._noted_dirs.add(final.parent)
+        unnamed = _unnamed_file(final.parent)
+        if unnamed is not None:
+            fd, tmp = unnamed
+            self._fds[str(tmp)] = fd
+        else:
+            tmp = self._named_temporary(final, path)
+        self._pending.append((tmp, final, named, path))
+        _ACTIVE.add(str(tmp))
+        return tmp
+
+    def _named_temporary(self, final: Path, given: Path) -> Path:
+        """Create the hidden temporary file ``.NAME.modalid-tmp-HOST-PID-RANDOM.SUFFIX.tmp`` beside ``final``."""
         for _ in range(100):
-            tmp = final.parent / _tmp_name(final, path.suffix)
+            tmp = final.parent / _tmp_name(final, given.suffix)
             try:
                 fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
             except FileExistsError:
                 continue
             except OSError as exc:
                 self.abort()
-                raise _write_error(exc, path) from None
+                raise _write_error(exc, given) from None
             os.close(fd)
-            break
-        self._pending.append((tmp, final, named, path))
-        _ACTIVE.add(str(tmp))
-        return tmp
+            return tmp
+        raise OutputError("cannot create a temporary file beside it", file=given)  # pragma: no cover
+
+    def _link_unnamed(self) -> None:
+        """Give every unnamed file of the set its temporary name (``linkat``), so that the renames can follow."""
+        for k, (tmp, final, named, given) in enumerate(self._pending):
+            fd = self._fds.get(str(tmp))
+            if fd is None:
+                continue
+            for _ in range(100):
+                name = final.parent / _tmp_name(final, given.suffix)
+                try:
+                    _link_fd(fd, name)
+                except FileExistsError:
+                    continue
+                break
+            self._pending[k] = (name, final, named, given)
+            _ACTIVE.discard(str(tmp))
+            _ACTIVE.add(str(name))
+            del self._fds[str(tmp)]
+            os.close(fd)
 
     @property
     def targets(self) -> list[Path]:
@@ -474,8 +540,11 @@ class OutputSet:
 
     def commit(self) -> list[Path]:
         """Rename every temporary file over its target (all of them, under the locks); return the targets."""
-        pending = list(self._pending)
-        for tmp, _, _, final in pending:
+        for tmp, _, _, final in self._pending:
+            fd = self._fds.get(str(tmp))
+            if fd is not None:
+                os.fsync(fd)
+                continue
             try:
                 fd = os.open(tmp, os.O_RDONLY)
                 try:
@@ -486,16 +555,18 @@ class OutputSet:
                 self.abort()
                 raise OutputError("the command did not write this output (internal error)", file=final) from None
         mode = _default_mode()
-        folders = sorted({f.parent for _, f, _, _ in pending})
+        folders = sorted({f.parent for _, f, _, _ in self._pending})
         done = []
         with _folder_locks(folders), _Register() as reg:
             try:
-                for _, _, named, given in pending:          # authoritative check, under the locks
+                for _, _, named, given in self._pending:    # authoritative check, under the locks
                     check_output(given, named, register=reg)
             except OutputError:
                 self.abort()
                 raise
             with _signals_held():
+                self._link_unnamed()            # from here the files have names (swept if this process dies)
+                pending = list(self._pending)
                 if reg.ok and len(pending) > 1:
                     reg.data["journal"][f"{_HOST}-{os.getpid()}"] = [[str(t), str(f)] for t, f, _, _ in pending]
                     reg.changed = True
@@ -522,8 +593,13 @@ class OutputSet:
     def abort(self) -> None:
         """Remove every temporary file and the folders the set created (when left empty)."""
         for tmp, _, _, _ in self._pending:
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
+            fd = self._fds.pop(str(tmp), None)
+            if fd is not None:                  # an unnamed file: closing it frees it
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+            else:
+                with contextlib.suppress(FileNotFoundError):
+                    tmp.unlink()
             _ACTIVE.discard(str(tmp))
         self._pending.clear()
         _remove_dirs(self._created_dirs)
@@ -550,7 +626,7 @@ class OutputSet:
         for tmp, _, _, given in self._pending:
             if name and os.path.abspath(os.fspath(name)) == str(tmp):
                 return given
-            if str(tmp) in str(exc) or tmp.name in str(exc):
+            if str(tmp) in str(exc) or (str(tmp) not in self._fds and tmp.name in str(exc)):
                 return given
         return self._pending[0][3] if self._pending else None
 

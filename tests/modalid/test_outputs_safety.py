@@ -235,7 +235,7 @@ def test_disk_full_while_writing_is_one_line_and_keeps_the_previous_file(lab, ca
 
     def full_open(file, mode="r", *a, **kw):
         fh = real_open(file, mode, *a, **kw)
-        if "w" in mode and TMP_TAG in os.fspath(file):
+        if "w" in mode and (TMP_TAG in os.fspath(file) or os.fspath(file).startswith("/proc/self/fd/")):
             def write(_data):
                 raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), os.fspath(file))
             fh.write = write
@@ -277,8 +277,11 @@ WRITER = textwrap.dedent("""
     import os, signal, sys, time
     from pathlib import Path
     from modalid.cliutil import _terminate_as_exception, Terminated
+    import modalid.outputs as o
     from modalid.outputs import OutputSet
     folder, how = Path(sys.argv[1]), sys.argv[2]
+    if sys.argv[3:] == ["named"]:          # the fallback where O_TMPFILE is not available
+        o._unnamed_file = lambda folder: None
     try:
         with _terminate_as_exception():
             with OutputSet() as outs:
@@ -295,19 +298,31 @@ WRITER = textwrap.dedent("""
 """)
 
 
+HAS_TMPFILE = hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd")
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
-def test_a_signal_while_writing_leaves_no_temp_file(tmp_path, sig):
-    with subprocess.Popen([PY, "-c", WRITER, str(tmp_path), "wait"], stdout=subprocess.PIPE, text=True) as p:
+@pytest.mark.parametrize("kind", ["unnamed", "named"])
+def test_a_signal_while_writing_leaves_no_temp_file(tmp_path, sig, kind):
+    with subprocess.Popen([PY, "-c", WRITER, str(tmp_path), "wait", kind], stdout=subprocess.PIPE, text=True) as p:
         assert p.stdout.readline().strip() == "writing"
-        assert len(temps(tmp_path)) == 2
+        assert len(temps(tmp_path)) == (0 if kind == "unnamed" and HAS_TMPFILE else 2)   # unnamed files show no name
         p.send_signal(sig)
         rc = p.wait(timeout=60)
     assert rc == (130 if sig == signal.SIGINT else 128 + sig)
     assert list(tmp_path.iterdir()) == []
 
 
-def test_sigkill_leaves_temp_files_that_the_next_run_removes(tmp_path, capsys):
+@pytest.mark.skipif(not HAS_TMPFILE, reason="Linux O_TMPFILE")
+def test_sigkill_while_writing_leaves_nothing(tmp_path):
     p = subprocess.run([PY, "-c", WRITER, str(tmp_path), "kill"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == -signal.SIGKILL
+    assert list(tmp_path.iterdir()) == []                 # the unnamed files died with the process
+
+
+def test_sigkill_leaves_named_temp_files_that_the_next_run_removes(tmp_path, capsys):
+    p = subprocess.run([PY, "-c", WRITER, str(tmp_path), "kill", "named"], capture_output=True, text=True,
+                       timeout=60)
     assert p.returncode == -signal.SIGKILL
     left = temps(tmp_path)
     assert len(left) == 2 and all(f"-{TMP_TAG}-" in n or TMP_TAG in n for n in left)
@@ -317,7 +332,8 @@ def test_sigkill_leaves_temp_files_that_the_next_run_removes(tmp_path, capsys):
 
 
 def test_the_temp_file_of_a_live_process_is_not_removed(tmp_path, capsys):
-    with subprocess.Popen([PY, "-c", WRITER, str(tmp_path), "wait"], stdout=subprocess.PIPE, text=True) as p:
+    with subprocess.Popen([PY, "-c", WRITER, str(tmp_path), "wait", "named"], stdout=subprocess.PIPE,
+                          text=True) as p:
         try:
             assert p.stdout.readline().strip() == "writing"
             assert modalid_main(["show", str(GOLDEN)]) == 0
@@ -391,3 +407,36 @@ def test_a_crash_while_writing_a_set_removes_every_temp_and_keeps_the_old_files(
             outs.add(tmp_path / "sub" / "b.csv").write_text("new")
             1 / 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"] and (tmp_path / "a.csv").read_text() == "old"
+
+
+def test_sigkill_at_any_moment_of_a_large_write_leaves_no_temp_file_and_a_whole_file(lab):
+    """``impact predict --grid-step-m 0.001`` (a CSV of about 17 MB) killed at seeded random moments from the start
+    to the end of its write: no temporary file is left beside it, and the output is either the previous file or the
+    whole new one (issue 23)."""
+    import random
+    import time
+    out = lab / "g.csv"
+    out.write_text("previous\n")
+    argv = [PY, "-m", "impact", "predict", str(lab / "r.h5"), "--grid-step-m", "0.001", "-o", str(out)]
+    t0 = time.perf_counter()
+    subprocess.run(argv, capture_output=True, check=True, timeout=300)      # the whole run, to time the kills
+    whole = out.read_text()
+    n_rows = whole.count("\n")
+    assert n_rows > 50_000 and whole.endswith("\n")
+    full = time.perf_counter() - t0
+    out.write_text("previous\n")
+    rng = random.Random(23)
+    outcomes = set()
+    for delay in sorted(rng.uniform(0.2, 1.1) * full for _ in range(6)):
+        with subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) as p:
+            time.sleep(delay)
+            p.kill()
+            p.wait(timeout=60)
+        names = sorted(q.name for q in lab.iterdir())
+        assert [n for n in names if n.startswith(".") or TMP_TAG in n or n.endswith(".tmp")] == [], names
+        text = out.read_text()
+        assert text == "previous\n" or (text.count("\n") == n_rows and text.split("\n", 1)[0] == whole.split("\n", 1)[0]
+                                        and text.endswith("\n")), "a partial output"
+        outcomes.add("previous" if text == "previous\n" else "whole")
+        out.write_text("previous\n")
+    assert outcomes, "no kill landed"
