@@ -23,17 +23,23 @@ frequencies against Table 2, centre reduced masses against Table 1, IS-10's
 V_B against the wooden racket at the centre and the top against +5 % / +14 %.
 
 Each step is the command a user would type; the script prints it and runs it
-in this process (the same ``main`` the console script calls).
+(the same ``main`` the console script calls).  Every step runs once, and the steps
+that do not wait for each other run side by side on the machine's cores
+(``--jobs``, default all of them; ``--jobs 1`` runs them one after the other in this
+process): the four campaigns, then each racket's predict, map and report as soon as its
+model is written, ``compare`` once every model is, ``compare-methods`` once IS-10's is.
+Each step's output is printed whole, with its time, when it ends.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import io
-import json
+import os
 import shlex
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -47,22 +53,93 @@ SEED_TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eo
 SEED_IS10_OVER_WOOD = {"centre": 0.05, "top": 0.14}
 
 
-def sh(prog: str, *args, quiet=False) -> str:
-    """Print and run one command in process; refuse the demo if it fails."""
+def run_step(prog: str, args, quiet=False) -> tuple[int, str]:
+    """Run one command (in this process) and return (exit status, what it printed, with the command and its time)."""
     if prog == "modalid":
         from modalid.cli import main
     else:
         from impact.cli import main
     argv = [str(a) for a in args]
-    print("$", prog, " ".join(shlex.quote(a) for a in argv), flush=True)
+    text = io.StringIO()
+    text.write(f"$ {prog} {' '.join(shlex.quote(a) for a in argv)}\n")
     buf = io.StringIO()
-    with contextlib.redirect_stdout(buf) if quiet else contextlib.nullcontext():
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
         rc = main(argv)
-    if rc not in (0, None):
-        if quiet:
-            print(buf.getvalue())
-        raise SystemExit(f"demo: step failed with exit status {rc}: {prog} {' '.join(argv)}")
-    return buf.getvalue()
+    out = buf.getvalue()
+    if not quiet or rc not in (0, None):
+        text.write(out)
+    text.write(f"  ({time.perf_counter() - t0:.2f} s)\n")
+    return (0 if rc is None else int(rc)), text.getvalue()
+
+
+def racket_steps(d: Path, out: Path) -> list[tuple]:
+    """The impact steps of one racket, after its campaign: (prog, args, quiet)."""
+    name = d.name
+    model = out / f"{name}.h5"
+    ci = CONFIDENCE if name == CONFIDENCE_RACKET else []
+    return [("impact", ["predict", model, "--centerline", *CONDITIONS, *ci, "-o", out / f"{name}_centreline.csv"], True),
+            ("impact", ["map", model, "--quantity", "V_B", *CONDITIONS, *ci, "-o", out / f"{name}_map.png"], False),
+            ("impact", ["report", model, "--rebound-tests", d / "rebound_tests.csv", *ci, "-o", out / f"report_{name}"],
+             False)]
+
+
+def run_all(dirs, out: Path, jobs: int) -> None:
+    """Every step of the demo, each once; steps that do not depend on each other run in parallel (``jobs`` processes)."""
+    names = [d.name for d in dirs]
+    campaigns = {d.name: ("modalid", ["campaign", d, "-o", out / f"{d.name}.h5"], False) for d in dirs}
+    others = [out / f"{n}.h5" for n in names if n != REFERENCE]
+    compare = ("impact", ["compare", *others, "--reference", out / f"{REFERENCE}.h5", *CONDITIONS, "-o",
+                          out / "compare"], False)
+    methods = ("impact", ["compare-methods", out / f"{METHODS_RACKET}.h5", *CONDITIONS, "-o",
+                          out / f"methods_{METHODS_RACKET}"], False)
+    # the longest campaign (the bootstrap's) first, so that it does not finish last alone
+    order = sorted(names, key=lambda n: (n != CONFIDENCE_RACKET, names.index(n)))
+
+    def failed(step, rc):
+        raise SystemExit(f"demo: step failed with exit status {rc}: {step[0]} {' '.join(map(str, step[1]))}")
+
+    if jobs <= 1:
+        for n in order:
+            for step in [campaigns[n]] + racket_steps(_dir(dirs, n), out):
+                rc, text = run_step(*step)
+                print(text, end="", flush=True)
+                if rc:
+                    failed(step, rc)
+        for step in ([compare] if REFERENCE in names else []) + ([methods] if METHODS_RACKET in names else []):
+            rc, text = run_step(*step)
+            print(text, end="", flush=True)
+            if rc:
+                failed(step, rc)
+        return
+    done_models: set = set()
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        running = {pool.submit(run_step, *campaigns[n]): ("campaign", n, campaigns[n]) for n in order}
+        later = {"compare": REFERENCE in names, "methods": METHODS_RACKET in names}
+        while running:
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                kind, name, step = running.pop(fut)
+                rc, text = fut.result()
+                print(text, end="", flush=True)
+                if rc:
+                    pool.shutdown(cancel_futures=True)
+                    failed(step, rc)
+                if kind != "campaign":
+                    continue
+                done_models.add(name)
+                for st in racket_steps(_dir(dirs, name), out):
+                    running[pool.submit(run_step, *st)] = ("impact", name, st)
+                if later["methods"] and name == METHODS_RACKET:
+                    later["methods"] = False
+                    running[pool.submit(run_step, *methods)] = ("impact", name, methods)
+                if later["compare"] and done_models == set(names):
+                    later["compare"] = False
+                    running[pool.submit(run_step, *compare)] = ("impact", "compare", compare)
+
+
+def _dir(dirs, name):
+    return next(d for d in dirs if d.name == name)
 
 
 def rackets():
@@ -162,34 +239,22 @@ def numbers(out: Path, names) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out", type=Path)
+    ap.add_argument("--jobs", type=int, default=len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                    else (os.cpu_count() or 1),
+                    help="steps run side by side (default: the machine's cores; 1: one after the other)")
     args = ap.parse_args(argv)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    dirs = rackets()
+    names = [d.name for d in dirs]
+    run_all(dirs, out, max(1, args.jobs))
     written = []
-    names = []
-    for d in rackets():
-        name = d.name
-        names.append(name)
-        model = out / f"{name}.h5"
-        sh("modalid", "campaign", d, "-o", model)
-        ci = CONFIDENCE if name == CONFIDENCE_RACKET else []
-        pred = out / f"{name}_centreline.csv"
-        sh("impact", "predict", model, "--centerline", *CONDITIONS, *ci, "-o", pred, quiet=True)
+    for name in names:
         mp = out / f"{name}_map.png"
-        sh("impact", "map", model, "--quantity", "V_B", *CONDITIONS, *ci, "-o", mp)
-        rep = out / f"report_{name}"
-        sh("impact", "report", model, "--rebound-tests", d / "rebound_tests.csv", *ci, "-o", rep)
-        written += [model, pred, mp, mp.with_suffix(".csv"), rep]
-    others = [out / f"{n}.h5" for n in names if n != REFERENCE]
-    if (out / f"{REFERENCE}.h5").exists():
-        cmp_dir = out / "compare"
-        sh("impact", "compare", *others, "--reference", out / f"{REFERENCE}.h5", *CONDITIONS, "-o", cmp_dir)
-        written.append(cmp_dir)
-    if (out / f"{METHODS_RACKET}.h5").exists():
-        methods_dir = out / f"methods_{METHODS_RACKET}"
-        sh("impact", "compare-methods", out / f"{METHODS_RACKET}.h5", *CONDITIONS, "-o", methods_dir)
-        written.append(methods_dir)
+        written += [out / f"{name}.h5", out / f"{name}_centreline.csv", mp, mp.with_suffix(".csv"),
+                    out / f"report_{name}"]
+    written += [p for p in (out / "compare", out / f"methods_{METHODS_RACKET}") if p.exists()]
     print("\n".join(numbers(out, names)))
     print(f"\ndemo finished in {time.perf_counter() - t0:.1f} s; outputs in {out}/:")
     for w in written:
