@@ -13,6 +13,7 @@ import io
 import math
 
 from modalid import __version__
+from modalid.outputs import FAST_PNG
 
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 72em;
@@ -103,7 +104,7 @@ def display(column, value) -> str:
 def png_bytes(fig, dpi=110) -> bytes:
     """The figure rendered as PNG bytes."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", pil_kwargs=FAST_PNG)
     return buf.getvalue()
 
 

@@ -61,6 +61,9 @@ from modalid.errors import ToolkitError
 from modalid.inputs import absolute, current, kind_of, sha256_of
 
 TMP_TAG = "modalid-tmp"
+#: Pillow options of the toolkit's PNG figures (``savefig(..., pil_kwargs=FAST_PNG)``): zlib level 1 encodes
+#: several times faster than the default 6, the pixels are the same, the files somewhat larger
+FAST_PNG = {"compress_level": 1}
 REGISTER_LIMIT = 5000            # files remembered; the oldest are forgotten beyond
 _HOST = re.sub(r"[^A-Za-z0-9]", "_", socket.gethostname())[:32] or "host"
 _TMP_RE = re.compile(r"^\..*\." + TMP_TAG + r"-(?P<host>[A-Za-z0-9_]+)-(?P<pid>\d+)-[0-9a-f]+(\..*)?\.tmp$")

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from modalid.errors import InputError
+from modalid.outputs import FAST_PNG
 
 HISTORY_COLUMNS = ("time_s", "force_n", "deformation_m", "ball_velocity_m_per_s", "frame_velocity_m_per_s",
                    "vibration_velocity_m_per_s", "approximate_force_n", "in_contact")
@@ -183,7 +184,7 @@ def write_histories(racket, points, conditions, directory, after_s=DEFAULT_AFTER
                                           f"{1e3 * h['approximate_contact_time_s']:.2f} ms approximate")
             png = d / f"history_{k}.png"
             try:
-                fig.savefig(outs.add(png), format="png", dpi=110)
+                fig.savefig(outs.add(png), format="png", dpi=110, pil_kwargs=FAST_PNG)
             finally:
                 import matplotlib.pyplot as plt
                 plt.close(fig)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from modalid.data import FRF_UNITS, FrfSet
+from modalid.outputs import FAST_PNG
 
 
 def plot_frf(s: FrfSet, output_index: int = 0, input_index: int = 0, ax=None):
@@ -125,7 +126,7 @@ def write_frf_plots(s: FrfSet, folder, outputs, hits=None) -> list:
                 if hits is not None:
                     plot_hits(hits, s.hits, inp, ax=ax[3])
                 target = Path(folder) / f"frf_{out}_{inp}.png"
-                fig.savefig(outputs.add(target), format="png", dpi=80)
+                fig.savefig(outputs.add(target), format="png", dpi=80, pil_kwargs=FAST_PNG)
                 paths.append(target)
     finally:
         plt.close(fig)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from modalid.data import FRF_UNITS
+from modalid.outputs import FAST_PNG
 
 #: FRFs drawn on one page of ``frf_fit*.png`` (each with magnitude and phase)
 FRF_FIT_PER_PAGE = 12
@@ -61,11 +62,20 @@ def plot_stabilization(ident, ax=None):
     return ax
 
 
-def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None):
+def _plain_log_axis(ax):
+    """A log y axis labelled 1e-02, 1e-01 ... without mathtext and without minor ticks (a page holds dozens)."""
+    from matplotlib.ticker import FuncFormatter, NullLocator
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.0e}"))
+    ax.yaxis.set_minor_locator(NullLocator())
+
+
+def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, ylabel=True):
     """Measured and synthesised FRF (output index, input index) over the band.
 
     ``ax`` gets the magnitude |H| [unit of the FRF kind] (log scale), ``phase_ax`` (when
-    given) the phase [deg] of both, sharing the frequency axis.  Returns ``ax``.
+    given) the phase [deg] of both, sharing the frequency axis; the title names the pair and
+    the fit error.  ``legend`` / ``ylabel``: draw them on this axes (a page of fits draws
+    one legend and labels its first column).  Returns ``ax``.
     """
     ax = _ax(ax)
     rf = ident.residue_fit
@@ -73,11 +83,14 @@ def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None):
     mask = np.isin(s.frequency_hz, rf.frequency_hz)
     meas, synth = s.frf[mask, output, input], rf.synthesized[:, output, input]
     ax.semilogy(rf.frequency_hz, np.abs(meas), color="0.2", lw=1, label="measured")
-    ax.semilogy(rf.frequency_hz, np.abs(synth), color="tab:red", lw=1, ls="--",
-                label=f"synthesised (error {rf.fit_error[output, input]:.1e})")
-    ax.set_ylabel(f"|H| [{FRF_UNITS[s.frf_kind]}]")
-    ax.set_title(f"{s.frf_kind} out {s.output_point_id[output]} / in {s.input_point_id[input]}", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.semilogy(rf.frequency_hz, np.abs(synth), color="tab:red", lw=1, ls="--", label="synthesised")
+    _plain_log_axis(ax)
+    if ylabel:
+        ax.set_ylabel(f"|H| [{FRF_UNITS[s.frf_kind]}]")
+    ax.set_title(f"{s.frf_kind} out {s.output_point_id[output]} / in {s.input_point_id[input]}, "
+                 f"fit error {rf.fit_error[output, input]:.1e}", fontsize=9)
+    if legend:
+        ax.legend(fontsize=7)
     if phase_ax is None:
         ax.set_xlabel("frequency [Hz]")
     else:
@@ -85,7 +98,8 @@ def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None):
         phase_ax.plot(rf.frequency_hz, np.degrees(np.angle(synth)), color="tab:red", lw=1, ls="--")
         phase_ax.set_ylim(-180, 180)
         phase_ax.set_yticks([-180, -90, 0, 90, 180])
-        phase_ax.set_ylabel("phase [deg]")
+        if ylabel:
+            phase_ax.set_ylabel("phase [deg]")
         phase_ax.set_xlabel("frequency [Hz]")
         ax.tick_params(labelbottom=False)
     return ax
@@ -210,7 +224,7 @@ def frf_fit_pairs(frf_set) -> list[tuple[int, int]]:
 
 
 def frf_fit_figure(ident, pairs):
-    """One page of FRF fits: magnitude over phase for each (output, input) pair."""
+    """One page of FRF fits: magnitude over phase for each (output, input) pair (one legend for the page)."""
     import matplotlib.pyplot as plt
     nc = min(3, len(pairs))
     nr = int(np.ceil(len(pairs) / nc))
@@ -220,7 +234,9 @@ def frf_fit_figure(ident, pairs):
         inner = outer[n // nc, n % nc].subgridspec(2, 1, height_ratios=(2.2, 1.0), hspace=0.08)
         ax = fig.add_subplot(inner[0])
         pax = fig.add_subplot(inner[1], sharex=ax)
-        plot_frf_fit(ident, o, i, ax, phase_ax=pax)
+        plot_frf_fit(ident, o, i, ax, phase_ax=pax, legend=False)
+        if n == 0:
+            fig.legend(*ax.get_legend_handles_labels(), loc="upper right", fontsize=8, ncol=2)
     return fig
 
 
@@ -234,7 +250,7 @@ def save_fit_plots(ident, folder, outs) -> list[Path]:
 
     def save(fig, name):
         path = folder / name
-        fig.savefig(outs.add(path), dpi=110, format="png")
+        fig.savefig(outs.add(path), dpi=110, format="png", pil_kwargs=FAST_PNG)
         plt.close(fig)
         written.append(path)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from modalid.laws import LAWS
+from modalid.outputs import FAST_PNG
 
 
 def _ax(ax):
@@ -203,7 +204,7 @@ def save_plots(fit, folder, outputs) -> list[Path]:
         try:
             draw(axes)
             fig.tight_layout()
-            fig.savefig(outputs.add(folder / name), format="png", dpi=110)
+            fig.savefig(outputs.add(folder / name), format="png", dpi=110, pil_kwargs=FAST_PNG)
         finally:
             plt.close(fig)
         written.append(folder / name)
