@@ -112,6 +112,7 @@ def run_all(dirs, out: Path, jobs: int) -> None:
             if rc:
                 failed(step, rc)
         return
+    _preload()
     done_models: set = set()
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         running = {pool.submit(run_step, *campaigns[n]): ("campaign", n, campaigns[n]) for n in order}
@@ -136,6 +137,22 @@ def run_all(dirs, out: Path, jobs: int) -> None:
                 if later["compare"] and done_models == set(names):
                     later["compare"] = False
                     running[pool.submit(run_step, *compare)] = ("impact", "compare", compare)
+
+
+#: what the steps import, loaded once before the worker processes fork (each would import it again)
+PRELOAD = ("numpy", "scipy.linalg", "scipy.optimize", "scipy.signal", "h5py", "pandas", "matplotlib.pyplot", "tqdm",
+           "modalid.cli", "impact.cli", "impact.chain", "impact.maps", "impact.report", "impact.compare",
+           "impact.uncertainty", "impact.timedomain.predict", "modalid.identify.pipeline", "modalid.pipeline.campaign")
+
+
+def _preload() -> None:
+    import importlib
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    for name in PRELOAD:
+        try:
+            importlib.import_module(name)
+        except ImportError:          # a module that moved: its step imports it itself
+            pass
 
 
 def _dir(dirs, name):

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -125,7 +126,7 @@ def _write_sets(path, sets: Iterable[dict], total: int | None = None):
     from tqdm import tqdm
     path = Path(path)
     with atomic_path(path) as tmp:
-        tmp.unlink()   # pyuff appends; start from no file
+        os.truncate(tmp, 0)   # pyuff appends; start from an empty file (an unnamed one cannot be unlinked)
         uff = pyuff.UFF(str(tmp))
         # pyuff re-scans the whole file after every dataset written (O(n^2) for a
         # campaign); the scan is not needed while writing
