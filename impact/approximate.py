@@ -162,7 +162,7 @@ def point_inputs(props, xy_on, cond) -> dict:
 
 
 def spread(on: np.ndarray, a, tail=()) -> np.ndarray:
-    """(R, n_on, *tail) values on the face -> (R, n, *tail) with NaN off the face."""
+    """Values on the face ``(R, n_on, *tail)`` -> ``(R, n, *tail)`` with NaN off the face."""
     a = np.asarray(a)
     if on.all():                             # a grid over the face: nothing to spread
         return np.array(np.broadcast_to(a, (a.shape[0], len(on), *tail)), dtype=float)

@@ -39,7 +39,7 @@ def _timedomain(model, xy, cond, **options) -> Prediction:
     return timedomain_prediction(model, xy, cond, **options)
 
 
-#: method name -> function(checked RacketModel, points (n, 2), Conditions, **method options) -> Prediction
+#: method name -> ``function(checked RacketModel, points (n, 2), Conditions, **method_options) -> Prediction``
 #: (its names are :data:`impact.conditions.METHODS`, in that order: tests/impact/test_chain.py)
 PREDICTORS = {"approximate": approximate.predict, "timedomain": _timedomain}
 
