@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "impact"))
-from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))     # the repository: tests.support
+from tests.support.impact_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
 from impact import Conditions, approximate  # noqa: E402
 from impact.chain import predict  # noqa: E402
@@ -71,7 +71,7 @@ def main(argv=None) -> int:
           f"(timed on {len(sub)} points; {t_loop * n:.1f} s for the grid)")
     print(f"speed-up: {t_loop * n / best:,.0f} x; loop and vectorised results agree: {same}")
     # the same grid with a power-law string bed (vectorised bisection instead of the closed form)
-    from impact_test_models import default_stringbed
+    from tests.support.impact_models import default_stringbed
     power = model.replace(stringbed=default_stringbed(law="power", params={"k_n_per_m_p": 3.0e6, "exponent": 1.7}))
     t0 = time.perf_counter()
     predict(power, xy, cond)

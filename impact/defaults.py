@@ -1,7 +1,7 @@
 """Defaults and names the command line shows (importable without numpy: ``impact CMD --help`` reads them).
 
-The modules that use them re-export them (:mod:`impact.points`, :mod:`impact.maps`,
-:mod:`impact.timedomain.compare_methods`); tests/test_startup_imports.py holds the help
+The modules that use them re-export them (:mod:`impact.points`, :mod:`impact.analysis.maps`,
+:mod:`impact.analysis.compare_methods`); tests/test_startup_imports.py holds the help
 free of every numerical stage.
 """
 from __future__ import annotations

@@ -75,25 +75,25 @@ RANGES: dict[str, Range] = {
     "length_m": Range("racket length", "m", (0.3, 1.0), (0.48, 0.737),
                       "tennis rackets 48-73.7 cm; the ITF rules allow at most 73.7 cm", _LENGTH),
     "mass_kg": Range("racket mass", "kg", (0.05, 1.0), (0.18, 0.45),
-                     "tennis rackets 180-450 g; the seed's 224-375 g", ((G, "grams given as kg"),
+                     "tennis rackets 180-450 g; Kawazoe, Table 1: 224-375 g", ((G, "grams given as kg"),
                                                                          (OZ, "ounces given as kg"))),
     "face_area_m2": Range("string-face area", "m^2", (0.01, 0.15), (0.038, 0.095),
                           "tennis heads 60-145 sq in (0.038-0.095 m^2); the ITF rules allow 39.4 x 29.2 cm",
                           ((units.CM2, "cm^2 given as m^2"), (units.SQ_IN, "sq in given as m^2"),
                            (1e-6, "mm^2 given as m^2"))),
     "cg_from_butt_m": Range("balance point", "m", (0.05, 0.9), (0.29, 0.41),
-                            "tennis rackets 29-41 cm from the butt; the seed's 33-38.2 cm", _LENGTH),
+                            "tennis rackets 29-41 cm from the butt; Kawazoe, Table 1: 33-38.2 cm", _LENGTH),
     "inertia_cg_kg_m2": Range("inertia I_GY about the CG", "kg m^2", (1e-4, 0.1), (0.007, 0.024),
-                              "tennis rackets 7-24 g m^2; the seed's 11.0-19.0 g m^2", _INERTIA),
+                              "tennis rackets 7-24 g m^2; Kawazoe, Table 1: 11.0-19.0 g m^2", _INERTIA),
     "inertia_grip_kg_m2": Range("inertia I_GR about the grip axis", "kg m^2", (1e-3, 0.3), (0.02, 0.065),
-                                "tennis rackets 20-65 g m^2; the seed's 32.4-44.4 g m^2", _INERTIA),
+                                "tennis rackets 20-65 g m^2; Kawazoe, Table 1: 32.4-44.4 g m^2", _INERTIA),
     "inertia_long_axis_kg_m2": Range("inertia I_GX about the long axis", "kg m^2", (1e-5, 0.01),
-                                     (0.0006, 0.0026), "tennis rackets 0.6-2.6 g m^2; the seed's 1.0-1.78 g m^2",
+                                     (0.0006, 0.0026), "tennis rackets 0.6-2.6 g m^2; Kawazoe, Table 1: 1.0-1.78 g m^2",
                                      _INERTIA),
     "grip_axis_from_butt_m": Range("grip axis", "m", (0.0, 0.3), (0.03, 0.12),
-                                   "3-12 cm from the butt; the seed's 7 cm", _LENGTH, zero_ok=True),
+                                   "3-12 cm from the butt; Kawazoe, Table 1: 7 cm", _LENGTH, zero_ok=True),
     "head_center_from_butt_m": Range("head centre", "m", (0.1, 0.9), (0.44, 0.58),
-                                     "tennis rackets 44-58 cm from the butt; the seed's 50.5-53.6 cm", _LENGTH),
+                                     "tennis rackets 44-58 cm from the butt; Kawazoe, Table 1: 50.5-53.6 cm", _LENGTH),
     "head_semi_axis_long_m": Range("head semi-axis along the racket", "m", (0.05, 0.3), (0.12, 0.2),
                                    "12-20 cm (the ITF rules allow a string surface 39.4 cm long)", _LENGTH),
     "head_semi_axis_cross_m": Range("head semi-axis across the racket", "m", (0.04, 0.25), (0.09, 0.147),
@@ -107,7 +107,7 @@ RANGES: dict[str, Range] = {
                                   "forehands 15-35 m/s at the impact point; nothing in tennis exceeds 75 m/s",
                                   _SPEED, zero_ok=True),
     "torque_n_m": Range("shoulder torque", "N m", (0.0, 500.0), (5.0, 150.0),
-                        "the seed's N_s = 56.9 N m; human shoulders give at most about 150 N m"),
+                        "Kawazoe, Figs. 9-11: N_s = 56.9 N m; human shoulders give at most about 150 N m"),
     "arm_inertia_kg_m2": Range("arm inertia about the shoulder", "kg m^2", (0.0, 5.0), (0.05, 1.0),
                                "0.24 kg m^2 by default; a straight adult arm about 0.47 kg m^2",
                                ((units.KG_CM2, "kg cm^2 given as kg m^2"),), zero_ok=True),
@@ -136,6 +136,9 @@ RANGES: dict[str, Range] = {
                        "x from the butt, 0 to the racket's length (at most 1 m)", _LENGTH, zero_ok=True),
     "point_y_m": Range("point on a racket", "m", (-0.3, 0.3), (-0.3, 0.3),
                        "y across the racket, within +-0.3 m", _LENGTH, zero_ok=True),
+    "structure_point_m": Range("point of a tested structure", "m", (-100.0, 100.0), (-100.0, 100.0),
+                               "any structure within 100 m: the largest ground vibration tests, of aircraft, span "
+                               "about 80 m", _LENGTH),
     "grid_step_m": Range("grid step over a racket face", "m", (0.0, 0.1), (0.0005, 0.02),
                          "1-20 mm usually; at most 0.1 m", _LENGTH),
     "natural_frequency_hz": Range("natural frequency of a racket", "Hz", (0.0, 50000.0), (10.0, 10000.0),
@@ -211,10 +214,13 @@ def check(key: str, value, *, file=None, place=None, error=InputError, warn: boo
     return v
 
 
-def check_column(table, column: str, key: str | None = None, warn: bool = True) -> None:
+def check_column(table, column: str, key: str | None = None, warn: bool = True, refuse: bool = True) -> None:
     """Check every cell of a numeric column of a :class:`modalid.io.table.Table` (line-numbered refusals).
 
-    An unusual value is warned once for the column (its first line and how many lines).
+    An unusual value is warned once for the column (its first line and how many lines).  With
+    ``refuse=False`` (a coordinate of any structure, checked against a racket's range: the points of
+    ``modalid frf`` and ``modalid fit``) a value impossible for a racket is warned the same way instead of
+    refused; only a value no tested structure has (``structure_point_m``: a table in mm) is refused.
     """
     key = key or column
     if column not in table:
@@ -226,13 +232,16 @@ def check_column(table, column: str, key: str | None = None, warn: bool = True) 
         if not math.isfinite(v) or (v <= 0 and r.possible[0] >= 0):     # the reader's own sign check says it
             continue
         p = problem(key, v)
-        if p:
-            raise table.refuse(i, column, p)
-        if warn and unusual(key, v):
+        if p and (refuse or problem("structure_point_m", v)):
+            raise table.refuse(i, column, p if refuse else problem("structure_point_m", v))
+        if (warn or not refuse) and (p or unusual(key, v)):
             n_unusual += 1
             first_unusual = first_unusual if first_unusual is not None else i
     if n_unusual:
-        u = unusual(key, vals[first_unusual])
+        p = problem(key, vals[first_unusual])
+        v = vals[first_unusual]
+        u = (f"{_fmt(v)} {r.unit} is beyond a racket ({r.text}); kept as given: any structure may be measured and "
+             f"fitted, a racket model ('modalid build', 'modalid campaign') refuses it" if p else unusual(key, v))
         more = f" (and {n_unusual - 1} more line(s))" if n_unusual > 1 else ""
         warnings.warn(f"{table.path}: line {int(table.line[first_unusual])}, column '{column}'{more}: {u}",
                       PhysicsWarning, stacklevel=2)

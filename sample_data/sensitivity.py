@@ -27,10 +27,11 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+if not __package__:      # run as a script (python sample_data/x.py): the repository is the import root
+    sys.path.insert(0, str(HERE.parent))
 
-import generate as gen  # noqa: E402
-import racket_truth as rt  # noqa: E402
+from sample_data import generate as gen  # noqa: E402
+from sample_data import racket_truth as rt  # noqa: E402
 
 SPEEDS_M_PER_S = np.linspace(16.0, 35.0, 12)
 
@@ -66,7 +67,7 @@ def model(folder, props, truth, sb):
 def ratios(wood_props=None, wood_spec=None, wood_law=None, law_source="auto"):
     """(V_B ratio at the centre, at the top, smallest e_r margin of IS-10 over TSL)."""
     from impact.chain import predict
-    from impact.compare import location_points
+    from impact.analysis.compare import location_points
     from impact.points import centerline
     models = {}
     for folder in ("is10", "tsl", "wood"):

@@ -18,6 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
+pytestmark = pytest.mark.numerics
+
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_data"
 RACKETS = ("is10", "tsl", "eos120a", "wood")
 TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eos120a": (137, 322, 391, 605)}
@@ -220,7 +223,7 @@ def test_dynamic_law_reproduces_the_clamped_truth(results, racket):
 def test_timedomain_rebound_power_within_0_01_rms_of_the_truth(results, racket):
     """The time domain on the dynamic law against the noise-free rebound tests of the sample truth
     (free racket, about 30 m/s, 12 locations): RMS of e below 0.01; the approximate method is further."""
-    from impact.report import rest_conditions
+    from impact.analysis.report import rest_conditions
     from impact.timedomain.predict import predict_timedomain
     true = _truth(racket)["rebound_tests"]["true"]
     model = results[racket].model

@@ -23,16 +23,13 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / "impact"))
-from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
-
-from impact.cli import COMMANDS as IMPACT_COMMANDS  # noqa: E402
-from modalid.cli import COMMANDS as MODALID_COMMANDS  # noqa: E402
+from impact.cli import COMMANDS as IMPACT_COMMANDS
+from modalid.cli import COMMANDS as MODALID_COMMANDS
+from tests.support.impact_models import is10, is10_properties, modal_from_fields
 
 _PROBE = r"""
 import contextlib, io, json, sys

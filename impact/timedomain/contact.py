@@ -105,7 +105,7 @@ def contact_law(model, warn: bool = True) -> ContactLaw:
 
         from modalid.errors import PhysicsWarning
         warnings.warn(f"{model.name}: the string bed has no dynamic law, so the time domain runs on its elastic "
-                      f"(seed) law with damping calibrated to e_BG, whose integrated contact times are not the "
+                      f"(Kawazoe) law with damping calibrated to e_BG, whose integrated contact times are not the "
                       f"measured ones; fit one with 'modalid stringbed COR.csv' (contact times needed) and rebuild "
                       f"the model", PhysicsWarning, stacklevel=3)
     return ContactLaw(law=sb.law, params=dict(sb.params))
@@ -233,7 +233,7 @@ def calibrate_damping(approach_speed_m_per_s, e_bg, law=None, params=None, ball_
     speeds at once by bisection on (0, 1/e) polished by Newton steps; c_h = a/U.
     The COR therefore depends on c_h U only, and a rigid free racket (mass mu
     on the same law) has e_r = e_BG exactly, as in the approximate method.
-    The integrator reproduces this (tests/impact/test_timedomain.py, against
+    The integrator reproduces this (tests/impact/timedomain/test_engine.py, against
     an independent ``solve_ivp`` integration).
     """
     U = np.atleast_1d(np.asarray(approach_speed_m_per_s, dtype=float))
