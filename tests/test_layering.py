@@ -36,7 +36,7 @@ FLOORS = [
     ("pipeline", ["modalid.pipeline", "modalid.pipeline.*"]),
     ("modalid commands", ["modalid.commands", "modalid.commands.*", "modalid.inspect", "modalid.cli",
                           "modalid.__main__"]),
-    ("impact physics", ["impact.conditions", "impact.result", "impact.racket", "impact.points",
+    ("impact physics", ["impact.conditions", "impact.defaults", "impact.result", "impact.racket", "impact.points",
                         "impact.io", "impact.contact", "impact.massprops", "impact.swing", "impact.restitution",
                         "impact.vibration", "impact.stability", "impact.shape_error", "impact.shapes",
                         "impact.invariants"]),

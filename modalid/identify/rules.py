@@ -83,7 +83,7 @@ class AutoRule:
         object.__setattr__(self, "min_gain", g)
         for name in ("weak_min_gain", "neighbour_halfbands"):
             v = float(getattr(self, name))
-            if not (np.isfinite(v) and v >= 1.0):
+            if not (math.isfinite(v) and v >= 1.0):
                 raise FitError(f"must be a number >= 1, got {v:g}", place=f"option {name}")
             object.__setattr__(self, name, v)
         if int(self.min_orders) != self.min_orders or self.min_orders < 1:
