@@ -141,8 +141,9 @@ def run_all(dirs, out: Path, jobs: int) -> None:
 
 #: what the steps import, loaded once before the worker processes fork (each would import it again)
 PRELOAD = ("numpy", "scipy.linalg", "scipy.optimize", "scipy.signal", "h5py", "pandas", "matplotlib.pyplot", "tqdm",
-           "modalid.cli", "impact.cli", "impact.chain", "impact.maps", "impact.report", "impact.compare",
-           "impact.uncertainty", "impact.timedomain.predict", "modalid.identify.pipeline", "modalid.pipeline.campaign")
+           "modalid.cli", "impact.cli", "impact.chain", "impact.analysis.maps", "impact.analysis.report",
+           "impact.analysis.compare", "impact.analysis.uncertainty", "impact.timedomain.predict",
+           "modalid.identify.pipeline", "modalid.pipeline.campaign")
 
 
 def _preload() -> None:
