@@ -50,14 +50,13 @@ from modalid.identify.poles import PoleSet, band_lines, estimate_poles
 from modalid.identify.refine import refine_poles
 from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
+from modalid.identify.defaults import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER  # noqa: F401  (re-exported)
 from modalid.identify.support import duplicates, near_misses, reference_weakness
 from modalid.identify.stabilization import (AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual,
                                             stabilize)
 from modalid.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
-DEFAULT_MAX_ORDER = 100
-DEFAULT_EDGE_MARGIN = 0.15
 MAX_PASSES = 6            # step 7 passes: rejections and merged duplicates, each followed by a refit
 REFINE_SPREAD = 0.05      # refine a pole when its cluster's damping ratios spread by more (IQR / median)
 
