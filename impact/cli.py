@@ -12,6 +12,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("impact.commands.report", "measured vs predicted rebound power coefficients"),
     "compare-methods": ("impact.commands.compare_methods", "approximate vs time-domain predictions"),
     "whatif": ("impact.commands.whatif", "a racket model with point masses added or restrung -> VARIANT.h5"),
+    "explore": ("impact.commands.explore", "an interactive explorer of rackets in the browser -> one HTML page"),
     "sweep": ("impact.commands.sweep", "every variant x condition x point of a sweep spec, on Dask -> Parquet"),
 }
 

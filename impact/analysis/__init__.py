@@ -1,0 +1,1 @@
+"""Computations that assemble the numbers behind the pages and reports of impact."""

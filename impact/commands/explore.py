@@ -1,0 +1,96 @@
+"""An interactive explorer of rackets in the browser -> one self-contained HTML page.
+
+``impact explore R1.h5 [R2.h5 ...] [--reference REF.h5] [--ball-speeds V1,V2,...] [--grid-step-m S]
+[conditions] [--confidence C] -o explore.html``
+
+The page (plotly.js inlined: it opens from the file, offline) shows the face map of
+any quantity chosen from its menu (V_B, e, e_r, E1/E0, contact time, peak force,
+twist angle) for every racket with one colour scale, the sweet area at a
+threshold the user sets, the sweet spots, every quantity of every racket at the
+point under the mouse (with its interval when a model carries bootstrap
+replicas), a table of pinned points, the centreline curves (Kawazoe, Figs. 9-10)
+and the sweet areas against the reference (Fig. 11), for each precomputed ball
+speed.  Needs the ``explore`` extra (plotly); docs/explore.rst.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from impact.commands.options import add_condition_arguments, conditions_from_args
+
+
+def _speeds(text):
+    import argparse
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from None
+
+
+def configure(p):
+    from impact.analysis.explore_data import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS
+    p.add_argument("rackets", nargs="+", metavar="RACKET.h5", help="racket model files to explore")
+    p.add_argument("--reference", metavar="REF.h5",
+                   help="the reference racket of the sweet areas (default: the first racket); it may be one of "
+                        "the rackets")
+    p.add_argument("--ball-speeds", type=_speeds, default=None, metavar="V1,V2,...",
+                   help=f"ball speeds [m/s] to precompute, chosen on the page (at most {MAX_SPEEDS}; default: "
+                        f"--ball-speed-m-per-s alone)")
+    p.add_argument("--grid-step-m", type=float, default=DEFAULT_EXPLORE_STEP_M, metavar="S",
+                   help=f"grid step of the maps (default {DEFAULT_EXPLORE_STEP_M:g} m)")
+    add_condition_arguments(p)
+    p.add_argument("--confidence", type=float, default=0.95, metavar="C",
+                   help="level of the intervals shown for models with bootstrap replicas (default 0.95)")
+    p.add_argument("-o", "--output", required=True, metavar="EXPLORE.html", help="the page (.html)")
+
+
+def run(args):
+    import os
+
+    from impact.analysis.explore_data import explore_data
+    from impact.racket import load_racket
+    from impact.views.explore import explore_page, require_plotly
+    from modalid.errors import InputError, ToolkitError
+    from modalid.outputs import OutputSet, check_outputs
+    from modalid.replicas import check_confidence
+
+    require_plotly()                      # before any work: one line naming the extra
+    out = Path(args.output)
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise InputError("the page must end in .html", file=out, place="option -o")
+    check_outputs([out])
+    cond = conditions_from_args(args)
+    check_confidence(args.confidence)
+    models = [load_racket(p) for p in args.rackets]
+    reference = 0
+    if args.reference:
+        def same(a, b):
+            try:
+                return os.path.samefile(a, b)
+            except OSError:
+                return False
+        hit = [i for i, p in enumerate(args.rackets) if same(p, args.reference)]
+        if hit:
+            reference = hit[0]
+        else:
+            reference = load_racket(args.reference)
+    try:
+        data = explore_data(models, cond, args.ball_speeds, reference=reference, step_m=args.grid_step_m,
+                            confidence=args.confidence)
+    except ToolkitError as exc:      # a refusal about one racket names its file
+        named = {f"racket '{m.name}'": f for m, f in zip(models, args.rackets)}
+        if not isinstance(reference, int):
+            named.setdefault(f"racket '{reference.name}'", args.reference)
+        where = next((f for k, f in named.items() if (exc.place or "").startswith(k)), None)
+        raise (exc.at(file=where) if where else exc) from None
+    text = explore_page(data)
+    from impact import html
+    with OutputSet() as outs:
+        html.write_page(outs.add(out), text)
+    size = out.stat().st_size
+    print(f"explored {len(data.rackets)} racket(s) (reference {data.reference}) at ball speed(s) "
+          f"{', '.join(f'{v:g}' for v in data.ball_speeds_m_per_s)} m/s; {html.conditions_text(cond)}")
+    for r in data.rackets:
+        ci = f"; {100 * r.confidence:g} % intervals from {r.n_replicas} replicas" if r.confidence else ""
+        print(f"  {r.name}: {int(r.grid.needed.sum())} grid nodes at {1000 * r.grid.step_m:g} mm{ci}")
+    print(f"wrote {out} ({size / 1e6:.1f} MB)")
