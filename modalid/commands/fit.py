@@ -201,8 +201,16 @@ def run(args):
     if args.plots:
         from modalid.outputs import OutputSet
         from modalid.identify.plots import save_fit_plots
+        from modalid.identify.plots_html import plotly_available, write_stabilisation_html
         with OutputSet() as outs:
             written = save_fit_plots(ident, args.plots, outs)
+            if plotly_available():        # the interactive diagram: with the explore extra
+                page = Path(args.plots) / "stabilisation.html"
+                write_stabilisation_html(ident, outs.add(page))
+                written.append(page)
+            else:
+                print("note: stabilisation.html not written: it needs the plotly package "
+                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
             write_model(outs.add(args.output), model)     # one set with the plots: all or none
     else:
         written = []

@@ -1,0 +1,79 @@
+"""The interactive stabilisation diagram (stabilisation.html): every pole, why it was kept or rejected, in a browser."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
+from browser_harness import run_page  # noqa: E402
+from test_identify import racket_truth  # noqa: E402
+
+from modalid.identify.pipeline import identify  # noqa: E402
+from modalid.identify.plots_html import pole_explanations, write_stabilisation_html  # noqa: E402
+
+pytest.importorskip("plotly")
+
+
+@pytest.fixture(scope="module")
+def ident():
+    s, _ = racket_truth()
+    return identify(s, (60.0, 1000.0), max_order=30, progress=False)
+
+
+def test_every_pole_is_explained_and_the_selected_clusters_are_the_modes(ident):
+    cluster_of, words, info = pole_explanations(ident)
+    d, sel = ident.diagram, ident.selection
+    assert cluster_of.shape == d.frequency_hz.shape and len(words) == d.frequency_hz.size
+    kept = [k for k, c in enumerate(info) if c["kept"]]
+    assert len(kept) == ident.n_modes == len(sel.clusters)
+    for k, i in enumerate(sel.index):          # every selected pole: in a kept cluster, its mode named
+        assert info[cluster_of[i]]["kept"] and f"kept: mode {k + 1} at" in words[i]
+        assert "the selected pole of its mode" in words[i]
+    for i in np.flatnonzero(cluster_of < 0):   # a pole in no cluster says why
+        assert words[i].startswith("in no cluster: ")
+    unstable = np.flatnonzero(~np.isin(d.status, ("s", "v")))
+    assert all("not stable enough" in words[i] for i in unstable)
+    for c in info:
+        assert c["kept"] or c["why"].startswith(("rejected", "outside the band"))
+
+
+JS = """
+const gd = document.getElementById("stabilisation");
+out.poles = [];
+gd._fullData.forEach(t => {
+  if (!t.meta || t.meta.role !== "poles") return;
+  const x = Array.from(t.x), y = Array.from(t.y);
+  for (let k = 0; k < x.length; k++) out.poles.push([x[k], y[k], t.customdata[k][4], t.meta.status]);
+});
+const sel = gd._fullData.findIndex(t => t.meta && t.meta.role === "selected");
+Plotly.Fx.hover(gd, [{curveNumber: sel, pointNumber: 0}]);
+await new Promise(r => setTimeout(r, 50));
+out.selectedHover = Array.from(document.querySelectorAll(".hovertext")).map(e => e.textContent).join(" | ");
+const st = gd._fullData.findIndex(t => t.meta && t.meta.role === "poles" && t.meta.status === "s");
+Plotly.Fx.hover(gd, [{curveNumber: st, pointNumber: 0}]);
+await new Promise(r => setTimeout(r, 50));
+out.poleHover = Array.from(document.querySelectorAll(".hovertext")).map(e => e.textContent).join(" | ");
+out.frf = gd._fullData.filter(t => t.meta && t.meta.role === "frf").map(t => t.x.length);
+"""
+
+
+def test_the_page_holds_every_pole_of_the_diagram(ident, tmp_path):
+    page = tmp_path / "stabilisation.html"
+    write_stabilisation_html(ident, page)
+    out = run_page(page, JS, tmp_path / "browser")
+    assert "exception" not in out, out.get("exception")
+    assert out["errors"] == []
+    d = ident.diagram
+    got = sorted(out["poles"], key=lambda p: p[2])
+    assert [int(p[2]) for p in got] == list(range(d.frequency_hz.size))     # every pole, once
+    np.testing.assert_allclose([p[0] for p in got], d.frequency_hz, rtol=1e-12)
+    np.testing.assert_array_equal([p[1] for p in got], np.asarray(d.orders)[d.order_index])
+    assert [p[3] for p in got] == list(d.status)
+    assert "mode 1:" in out["selectedHover"] and f"{ident.natural_frequency_hz[0]:.3f} Hz" in out["selectedHover"]
+    assert "Hz, damping" in out["poleHover"] and "MPC" in out["poleHover"] and "cluster" in out["poleHover"]
+    assert out["frf"] == [ident.residue_fit.frequency_hz.size]
