@@ -66,6 +66,29 @@ def figures(rep):
     return {"scatter.png": fig1, "centreline.png": fig2}
 
 
+def tests_html(rep, rows) -> str:
+    """The table of tests, each row linked to its point on a drawing of the face (and back)."""
+    import numpy as np
+
+    from impact import html
+    from impact.views.face_links import SCRIPT, STYLE, face_svg, linked_table
+
+    t = rep.tests
+    d = rep.difference("approximate")
+    titles = [f"line {r['line']}: x {r['x']}, y {r['y']}, ball {r['v']}; measured e {r['m']}, predicted "
+              f"{r['pa']} (approximate), {r['pt']} (time domain)" for r in rows]
+    colors = ["#d9534f" if v > 0 else "#4a90d9" for v in np.nan_to_num(d)]
+    svg = face_svg(rep.model.properties, t.x_m, t.y_m, titles, colors)
+    table = linked_table(rows, ["line", "x", "y", "region", "v", "m", "pa", "pt", "da", "dt", "flags"],
+                         ["line", "x from the butt", "y", "region", "inbound speed", "measured e",
+                          "predicted e (approximate)", "predicted e (time domain)", "difference (approximate)",
+                          "difference (time domain)", "flags"], {"flags", "region"}, link_column="line")
+    caption = ("the tests on the face (tip up); red: the approximate method predicts more than measured, blue: "
+               "less. Click a point for its row, a row's line number for its point.")
+    return (f"<style>{STYLE}</style><figure class=\"face\">{svg}<figcaption>{html.escape(caption)}</figcaption>"
+            f"</figure>{table}<script>{SCRIPT}</script>")
+
+
 def index_html(rep, images) -> str:
     from impact import html
     from impact.report import METHODS, REGIONS
@@ -119,11 +142,7 @@ def index_html(rep, images) -> str:
          + html.table(stats_rows, keys, heads, set())),
         ("Figures", img("scatter.png", "predicted vs measured e; dashed: 1:1")
          + img("centreline.png", "predicted e along the long axis with the measurements")),
-        ("Tests (rebound_report.csv)",
-         html.table(rows, ["line", "x", "y", "region", "v", "m", "pa", "pt", "da", "dt", "flags"],
-                    ["line", "x from the butt", "y", "region", "inbound speed", "measured e",
-                     "predicted e (approximate)", "predicted e (time domain)", "difference (approximate)",
-                     "difference (time domain)", "flags"], {"flags", "region"})),
+        ("Tests (rebound_report.csv)", tests_html(rep, rows)),
     ]
     return html.page(f"Rebound report: {rep.racket}", sections)
 

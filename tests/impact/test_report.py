@@ -116,7 +116,8 @@ def test_impact_report_writes_csv_figures_and_page(tmp_path, capsys):
     assert "largest difference -0.0400" in page
     assert "time domain: RMS difference" in page
     # one statistics table (all tests + 4 regions) and the tests table
-    assert page.count("<table>") == 2 and page.count("<tr>") == 2 + 5 + len(POINTS)
+    assert page.count("<table>") == 2 and page.count("<tr>") == 2 + 5
+    assert page.count('<tr id="row-') == len(POINTS)          # the tests' rows, each linked to its point
     assert len(re.findall(r'src="data:image/png;base64,', page)) == 2
     assert "km/h" in page
     printed = capsys.readouterr().out
@@ -146,3 +147,53 @@ def test_impact_report_refusals_write_nothing(tmp_path, capsys, body, message):
 def test_centreline_curves_group_shots_at_one_nominal_speed():
     assert report.line_speeds([29.8, 30.3, 30.0, 20.1, 19.9]) == pytest.approx((20.0, 30.0333333333))
     assert report.line_speeds([10, 20, 30, 40, 50, 60]) == (10.0, 35.0, 60.0)
+
+
+LINKS_JS = """
+out.rows = Array.from(document.querySelectorAll("tr[data-point]")).map(tr => {
+  const a = tr.querySelector("a[href^='#pt-']"), c = document.getElementById(tr.dataset.point);
+  return {row: tr.id, line: a.textContent, href: a.getAttribute("href"), x_m: Number(c.dataset.xM),
+          y_m: Number(c.dataset.yM), back: c.parentNode.getAttribute("href"),
+          inside: (() => { const b = c.getBBox(); return [b.x + b.width / 2, b.y + b.height / 2]; })()};
+});
+const e = document.querySelector("svg.face ellipse").getBBox();
+out.ellipse = [e.x, e.y, e.width, e.height];
+// following a row's link targets its point; hovering the row lights it
+const tr = document.querySelectorAll("tr[data-point]")[2];
+tr.querySelector("a").click();
+await new Promise(r => setTimeout(r, 50));
+out.target = document.querySelector(":target") ? document.querySelector(":target").id : null;
+tr.dispatchEvent(new Event("mouseenter"));
+out.hot = Array.from(document.querySelectorAll("circle.hot")).map(c => c.id);
+"""
+
+
+def test_report_rows_link_to_their_points_on_the_face(tmp_path, capsys):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from browser_harness import run_page
+
+    model = flexible()
+    mfile = write_model(tmp_path / "racket.h5", model)
+    e = at_rest(model, POINTS, SPEEDS)
+    csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e - OFFSETS) * SPEEDS)
+    out = tmp_path / "rep"
+    assert main(["report", str(mfile), "--rebound-tests", str(csv), "-o", str(out)]) == 0
+    got = run_page(out / "index.html", LINKS_JS, tmp_path / "browser")
+    assert "exception" not in got, got.get("exception")
+    assert got["errors"] == []
+    rows = got["rows"]
+    assert [r["row"] for r in rows] == [f"row-{k}" for k in range(len(POINTS))]
+    assert [r["href"] for r in rows] == [f"#pt-{k}" for k in range(len(POINTS))]
+    assert [r["back"] for r in rows] == [f"#row-{k}" for k in range(len(POINTS))]
+    np.testing.assert_allclose([[r["x_m"], r["y_m"]] for r in rows], POINTS, rtol=0, atol=1e-12)
+    # drawn where they are: tip up, across to the right, in millimetres about the head's centre
+    props = model.properties
+    xc = props.head_center_from_butt_m
+    ex, ey, ew, eh = got["ellipse"]
+    assert ew == pytest.approx(2000 * props.head_semi_axis_cross_m, rel=1e-4)
+    assert eh == pytest.approx(2000 * props.head_semi_axis_long_m, rel=1e-4)
+    for r, (x, y) in zip(rows, POINTS):
+        cx, cy = r["inside"]
+        assert cx == pytest.approx(1000 * y, abs=0.05)
+        assert (ey + eh / 2) - cy == pytest.approx(1000 * (x - xc), abs=0.05)
+    assert got["target"] == "pt-2" and got["hot"] == ["pt-2"]
