@@ -52,7 +52,7 @@ def run(args):
     from impact.views.explore import explore_page, require_plotly
     from modalid.errors import InputError, ToolkitError
     from modalid.outputs import OutputSet, check_outputs
-    from modalid.replicas import check_confidence
+    from modalid.data.replicas import check_confidence
 
     require_plotly()                      # before any work: one line naming the extra
     out = Path(args.output)

@@ -30,7 +30,7 @@ from impact.conditions import Conditions  # noqa: E402
 from impact.maps import sweet_area_m2  # noqa: E402
 from impact.restitution import initial_energy  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
-from modalid.replicas import ModalReplicas, StringBedReplicas  # noqa: E402
+from modalid.data.replicas import ModalReplicas, StringBedReplicas  # noqa: E402
 
 STEP = 0.008
 R = 12
