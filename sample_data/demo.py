@@ -17,7 +17,8 @@ its predict, map and report steps add ``--confidence 0.95`` (intervals, the hatc
 uncertain sweet area, error bars);
 
 then ``impact compare`` of the three modern rackets against the wooden one ->
-out/compare/, ``impact compare-methods out/is10.h5`` (the seed's approximate
+out/compare/, ``impact explore`` of all four (ball 10, 20 and 30 m/s, the wooden racket
+as the reference) -> out/explore.html, ``impact compare-methods out/is10.h5`` (the seed's approximate
 method against the time-domain simulation) -> out/methods_is10/, and a table of the numbers the seed gives: identified
 frequencies against Table 2, centre reduced masses against Table 1, IS-10's
 V_B against the wooden racket at the centre and the top against +5 % / +14 %.
@@ -42,6 +43,7 @@ REFERENCE = "wood"
 METHODS_RACKET = "is10"   # the racket whose two methods the demo compares
 CONFIDENCE_RACKET = "is10"   # its campaign.toml has [bootstrap] replicas: predictions with intervals
 CONFIDENCE = ["--confidence", "0.95"]
+EXPLORE_SPEEDS = "10,20,30"   # the ball speeds the explorer page offers
 SEED_TABLE1_REDUCED_MASS_G = {"is10": 179.0, "tsl": 152.0, "eos120a": 206.0}
 SEED_TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eos120a": (137, 322, 391, 605)}
 SEED_IS10_OVER_WOOD = {"centre": 0.05, "top": 0.14}
@@ -186,6 +188,16 @@ def main(argv=None) -> int:
         cmp_dir = out / "compare"
         sh("impact", "compare", *others, "--reference", out / f"{REFERENCE}.h5", *CONDITIONS, "-o", cmp_dir)
         written.append(cmp_dir)
+    if (out / f"{REFERENCE}.h5").exists():
+        import importlib.util
+        if importlib.util.find_spec("plotly") is None:
+            print("note: out/explore.html skipped: impact explore needs the explore extra "
+                  "(pip install 'modalid-impact[explore]')")
+        else:
+            page = out / "explore.html"
+            sh("impact", "explore", *others, "--reference", out / f"{REFERENCE}.h5", "--torque-n-m", "56.9",
+               "--ball-speeds", EXPLORE_SPEEDS, "-o", page)
+            written.append(page)
     if (out / f"{METHODS_RACKET}.h5").exists():
         methods_dir = out / f"methods_{METHODS_RACKET}"
         sh("impact", "compare-methods", out / f"{METHODS_RACKET}.h5", *CONDITIONS, "-o", methods_dir)

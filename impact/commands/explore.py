@@ -34,8 +34,8 @@ def configure(p):
                    help="the reference racket of the sweet areas (default: the first racket); it may be one of "
                         "the rackets")
     p.add_argument("--ball-speeds", type=_speeds, default=None, metavar="V1,V2,...",
-                   help=f"ball speeds [m/s] to precompute, chosen on the page (at most {MAX_SPEEDS}; default: "
-                        f"--ball-speed-m-per-s alone)")
+                   help=f"ball speeds [m/s] to precompute, chosen on the page (at most {MAX_SPEEDS}); they replace "
+                        f"--ball-speed-m-per-s (default: that one alone)")
     p.add_argument("--grid-step-m", type=float, default=DEFAULT_EXPLORE_STEP_M, metavar="S",
                    help=f"grid step of the maps (default {DEFAULT_EXPLORE_STEP_M:g} m)")
     add_condition_arguments(p)

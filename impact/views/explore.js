@@ -2,6 +2,7 @@
 // Plain JavaScript over plotly.js; every number comes from the page's JSON (SI units, float32).
 "use strict";
 (function () {
+  const timing = { start_ms: performance.now() };
   const D = JSON.parse(document.getElementById("explore-data").textContent);
   const Q = {};
   D.quantities.forEach(q => { Q[q.key] = q; });
@@ -21,6 +22,7 @@
     });
   });
 
+  timing.decoded_ms = performance.now();
   const state = { q: D.quantities[0].key, s: 0, T: NaN, rule: "", pins: [] };
 
   // ------------------------------------------------------------------ numbers (as impact.maps)
@@ -307,7 +309,9 @@
   }
   function draw() {
     controls();
+    const t = performance.now();
     Plotly.react("maps", mapTraces(), mapLayout(), { displaylogo: false, responsive: true });
+    timing.maps_ms = performance.now() - t;
     Plotly.react("centreline", centrelineTraces(), centrelineLayout(), { displaylogo: false, responsive: true });
     drawAreas(); drawSpots(); drawPins(); drawNotes();
     document.body.dataset.quantity = state.q;
@@ -329,6 +333,7 @@
 
   fig11Threshold();
   draw();
+  timing.drawn_ms = performance.now();
   const maps = document.getElementById("maps");
   function mapPoint(ev) {
     const p = ev.points && ev.points.find(pt => pt.data.meta && pt.data.meta.role === "map");
@@ -339,6 +344,6 @@
   document.getElementById("centreline").on("plotly_hover", ev => {
     if (ev.points && ev.points.length) showPoint(ev.points[0].x, 0);
   });
-  window.EXPLORER = { data: D, state: state, atPoint: atPoint, sweetArea: sweetArea, draw: draw, showPoint: showPoint };
+  window.EXPLORER = { timing: timing, data: D, state: state, atPoint: atPoint, sweetArea: sweetArea, draw: draw, showPoint: showPoint };
   document.body.dataset.ready = "yes";
 })();
