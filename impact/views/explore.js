@@ -87,6 +87,8 @@
   }
   function shown(key, v) { return fmt(v * Q[key].scale); }
   function unit(key) { return Q[key].unit ? " " + Q[key].unit : ""; }
+  function bracketed(key) { return Q[key].unit ? ` [${Q[key].unit}]` : ""; }
+  function relation(key) { return Q[key].sense === "above" ? `${key} \u2265` : `|${key}| \u2264`; }
   function esc(t) { return String(t).replace(/[&<>"]/g, c => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c])); }
 
   // ------------------------------------------------------------------ thresholds
@@ -159,7 +161,7 @@
   function mapLayout() {
     const key = state.q, q = Q[key], layout = {
       margin: { l: 50, r: 20, t: 60, b: 50 }, showlegend: false, hovermode: "closest", plot_bgcolor: "white",
-      coloraxis: { colorscale: "Viridis", colorbar: { title: { text: q.label + unit(key), side: "right" } } },
+      coloraxis: { colorscale: "Viridis", colorbar: { title: { text: q.label + bracketed(key), side: "right" } } },
       annotations: [], shapes: [] };
     let lo = Infinity, hi = -Infinity, amax = 0, bmax = 0;
     D.rackets.forEach(r => {
@@ -172,6 +174,7 @@
       layout[xa] = { domain: [k / n + gap, (k + 1) / n - gap], range: [-100 * bmax - 1, 100 * bmax + 1],
         title: { text: "across [cm]" }, zeroline: false, anchor: axisName(k, "y") };
       layout[ya] = { range: [-100 * amax - 1, 100 * amax + 1], scaleanchor: axisName(k, "x"), zeroline: false,
+        showticklabels: k === 0,
         anchor: axisName(k, "x"), title: { text: k === 0 ? "along, from the head centre [cm]" : "" } };
       // white outside the head ellipse (the grid's outer nodes are evaluated on its rim), the rim drawn
       const big = 100, ell = [];
@@ -205,7 +208,7 @@
       line: { color: "red", width: 1.5, dash: "dot" } }];
     return { margin: { l: 60, r: 20, t: 30, b: 50 }, hovermode: "x unified", shapes: shapes,
       xaxis: { title: { text: "along the long axis from the head centre [cm] (+ toward the tip)" } },
-      yaxis: { title: { text: Q[key].label + unit(key) } }, legend: { orientation: "h", y: 1.12 } };
+      yaxis: { title: { text: Q[key].label + bracketed(key) } }, legend: { orientation: "h", y: 1.12 } };
   }
   function areaRows() {
     const key = state.q, aref = sweetArea(ref, key, state.T);
@@ -221,7 +224,7 @@
       text: rows.map(r => `${(r.area * 1e4).toFixed(1)} cm\u00b2, ${fmt(r.ratio, 3)} \u00d7 reference`), textposition: "auto",
       hovertemplate: "%{x}: %{text}<extra></extra>" }],
       { margin: { l: 60, r: 20, t: 30, b: 50 }, yaxis: { title: { text: "sweet area [cm\u00b2]" } },
-        title: { text: `where ${key} ${Q[key].sense === "above" ? "\u2265" : "|.| \u2264"} ${shown(key, state.T)}${unit(key)}`, font: { size: 13 } } },
+        title: { text: `where ${relation(key)} ${shown(key, state.T)}${unit(key)}`, font: { size: 13 } } },
       { displaylogo: false, responsive: true });
     document.getElementById("areas-table").innerHTML = "<table><tr><th class=text>racket</th><th>sweet area</th><th>share of the face</th>" +
       "<th>ratio to the reference</th></tr>" + rows.map(r => `<tr class="${r.reference ? "ref" : ""}" data-racket="${esc(r.name)}" data-area-m2="${r.area}">` +
@@ -239,7 +242,7 @@
     });
     h += "</tr>";
     D.quantities.forEach(q => {
-      h += `<tr><td class=text>${esc(q.label)}${esc(unit(q.key))}</td>`;
+      h += `<tr><td class=text>${esc(q.label)}${esc(bracketed(q.key))}</td>`;
       D.rackets.forEach((r, k) => {
         const p = at[k];
         if (!p) { h += `<td class=missing data-racket="${esc(r.name)}" data-quantity="${esc(q.key)}">off the face</td>`; return; }
@@ -302,7 +305,7 @@
     const q = Q[state.q];
     document.getElementById("quantity").value = state.q;
     document.getElementById("speed").value = String(state.s);
-    document.getElementById("sense").textContent = q.sense === "above" ? `${q.key} \u2265` : `|${q.key}| \u2264`;
+    document.getElementById("sense").textContent = relation(q.key);
     document.getElementById("unit").textContent = q.unit;
     document.getElementById("threshold").value = fmt(state.T * q.scale, 5);
     document.getElementById("rule").textContent = state.rule;

@@ -279,3 +279,18 @@ def test_the_page_in_a_browser_shows_every_racket_and_the_predicted_values(tmp_p
     row = _predict_csv(models[names[k]], got["V_B"]["x_m"], got["V_B"]["y_m"], 25.0, tmp_path)
     _close(got["V_B"]["v"], row["ball_exit_speed_m_per_s"], "V_B at 25 m/s")
     assert out["pinned"] == 1
+
+
+def test_four_rackets_at_three_ball_speeds_weigh_at_most_ten_megabytes(tmp_path, capsys):
+    """The issue's budget, at the default grid step, one racket with intervals (the demo's page is 7.8 MB)."""
+    big = dict(head_semi_axis_long_m=0.175, head_semi_axis_cross_m=0.135)       # EOS120A's head, the largest
+    models = [with_replicas(flexible(name="reps")), light(), flexible(name="f2", e_bg=0.75),
+              is10(name="big", **big)]
+    files = [write_model(tmp_path / f"{m.name}.h5", m) for m in models]
+    page = tmp_path / "four.html"
+    assert main(["explore", *map(str, files), "--ball-speeds", "10,20,30", "-o", str(page)]) == 0
+    size = page.stat().st_size
+    import plotly.offline
+    assert size <= 10e6, size
+    assert size > len(plotly.offline.get_plotlyjs())           # plotly.js is inlined, whole
+    assert f"({size / 1e6:.1f} MB)" in capsys.readouterr().out
