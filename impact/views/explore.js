@@ -140,7 +140,7 @@
     D.rackets.forEach((r, k) => {
       const xa = axisName(k, "x"), ya = axisName(k, "y"), nd = nodes(r);
       traces.push({ type: "heatmap", x: nd.across, y: nd.along, z: zOf(r, key, false), coloraxis: "coloraxis",
-        xaxis: xa, yaxis: ya, name: r.name, zsmooth: "best", meta: { racket: k, role: "map" },
+        xaxis: xa, yaxis: ya, name: r.name, zsmooth: "fast", meta: { racket: k, role: "map" },
         hovertemplate: `${esc(r.name)}<br>y %{x:.1f} cm, %{y:+.1f} cm from the centre<br>${esc(key)} %{z:.4g}${esc(unit(key))}<extra></extra>` });
       traces.push({ type: "contour", x: nd.across, y: nd.along, z: zOf(r, key, q.sense === "below"), xaxis: xa, yaxis: ya,
         autocontour: false, contours: { start: state.T * q.scale, end: state.T * q.scale, size: 1, coloring: "none" },
