@@ -44,6 +44,29 @@ def configure(p):
     p.add_argument("-o", "--output", required=True, metavar="EXPLORE.html", help="the page (.html)")
 
 
+def checked_speeds(args) -> tuple:
+    """The --ball-speeds, each checked as --ball-speed-m-per-s is (refusals and warnings name --ball-speeds)."""
+    import argparse
+    import warnings
+
+    from impact.analysis.explore_data import check_speeds
+    from modalid.errors import InputError
+
+    speeds = check_speeds(args.ball_speeds)
+    for v in speeds:
+        one = argparse.Namespace(**{**vars(args), "ball_speed_m_per_s": v})
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            try:
+                conditions_from_args(one)
+            except InputError as exc:
+                raise InputError(f"ball speed {v:g} m/s: {exc.problem}", place="option --ball-speeds") from None
+        for w in seen:
+            text = str(w.message).replace("option --ball-speed-m-per-s", f"option --ball-speeds ({v:g} m/s)")
+            warnings.warn(text, w.category, stacklevel=2)
+    return speeds
+
+
 def run(args):
     import os
 
@@ -60,6 +83,7 @@ def run(args):
         raise InputError("the page must end in .html", file=out, place="option -o")
     check_outputs([out])
     cond = conditions_from_args(args)
+    speeds = None if args.ball_speeds is None else checked_speeds(args)
     check_confidence(args.confidence)
     models = [load_racket(p) for p in args.rackets]
     reference = 0
@@ -75,7 +99,7 @@ def run(args):
         else:
             reference = load_racket(args.reference)
     try:
-        data = explore_data(models, cond, args.ball_speeds, reference=reference, step_m=args.grid_step_m,
+        data = explore_data(models, cond, speeds, reference=reference, step_m=args.grid_step_m,
                             confidence=args.confidence)
     except ToolkitError as exc:      # a refusal about one racket names its file
         named = {f"racket '{m.name}'": f for m, f in zip(models, args.rackets)}

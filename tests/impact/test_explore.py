@@ -120,6 +120,9 @@ def test_bad_ball_speeds_and_a_missing_extra_are_refused_in_one_line(tmp_path, c
     assert len(err) == 1 and "given twice" in err[0]
     assert main(["explore", str(f), "--ball-speeds", "10,-3", "-o", str(out)]) == 2
     assert "positive" in capsys.readouterr().err
+    assert main(["explore", str(f), "--ball-speeds", "10,900", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "option --ball-speeds: ball speed 900 m/s" in err[0], err
     assert main(["explore", str(f), "-o", str(tmp_path / "e.png")]) == 2
     assert ".html" in capsys.readouterr().err
     import builtins
