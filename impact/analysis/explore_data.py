@@ -1,12 +1,12 @@
 """The numbers behind ``impact explore``: every racket's predictions over its face, per ball speed.
 
 For every racket and every precomputed ball speed the face is evaluated on the
-map grid of :mod:`impact.maps` (one grid per racket, shared by every quantity
+map grid of :mod:`impact.analysis.maps` (one grid per racket, shared by every quantity
 and speed), along the centreline (Kawazoe, Figs. 9-10) and at the named
-locations of :mod:`impact.compare`; the sweet spots come from
-:func:`impact.sweetspots.sweet_spots`.  When a model carries bootstrap replicas
+locations of :mod:`impact.analysis.compare`; the sweet spots come from
+:func:`impact.analysis.sweetspots.sweet_spots`.  When a model carries bootstrap replicas
 every quantity also gets its percentile interval at the grid nodes
-(:func:`impact.uncertainty.predict_replicas`).
+(:func:`impact.analysis.uncertainty.predict_replicas`).
 
 The quantities (:data:`QUANTITIES`) are the predictions-CSV columns of
 docs/formats.rst, plus E1/E0: the frame's vibration energy over the initial
@@ -76,7 +76,7 @@ class SpeedData:
     centreline_x_m : ndarray (n,)              x from the butt of the centreline points [m]
     centreline : dict key -> ndarray (n,)      every quantity along the centreline [SI]
     locations : dict name -> dict key -> float  at centre, top, throat [SI]
-    spots : tuple of impact.sweetspots.SweetSpot
+    spots : tuple of impact.analysis.sweetspots.SweetSpot
     flags : dict word -> int                    grid nodes with the flag
     """
 
@@ -99,7 +99,7 @@ class RacketData:
     ----------
     name : str
     reference : bool                 the reference of the comparison (Kawazoe, Fig. 11)
-    grid : impact.maps.MapGrid
+    grid : impact.analysis.maps.MapGrid
     properties : modalid.data.Properties
     speeds : tuple of SpeedData      in the order of :attr:`ExploreData.ball_speeds_m_per_s`
     confidence : float or None       the level of the intervals (None: no replicas)
@@ -181,9 +181,9 @@ def check_speeds(speeds) -> tuple:
 def _racket_at(model, grid, cond, confidence, progress):
     """SpeedData and (n_replicas, notes) of one racket at one condition."""
     from impact.chain import predict
-    from impact.compare import LOCATIONS, location_points
-    from impact.maps import predict_points, values_on_grid
-    from impact.sweetspots import centreline_points, sweet_spots
+    from impact.analysis.compare import LOCATIONS, location_points
+    from impact.analysis.maps import predict_points, values_on_grid
+    from impact.analysis.sweetspots import centreline_points, sweet_spots
 
     m_b = model.ball.mass_kg
     pts = grid.points()
@@ -196,7 +196,7 @@ def _racket_at(model, grid, cond, confidence, progress):
     spots = sweet_spots(model, cond, pred, cl)
     lo, hi, n_rep, notes = {}, {}, 0, ()
     if confidence is not None:
-        from impact.uncertainty import predict_replicas
+        from impact.analysis.uncertainty import predict_replicas
         rp = predict_replicas(model, pts, cond, progress=progress)
         lo_cols, hi_cols = {}, {}
         for c in rp.columns:
@@ -242,10 +242,10 @@ def explore_data(models, conditions, ball_speeds_m_per_s=None, reference=0, step
     """
     import dataclasses
 
-    from impact.compare import _unique_names
-    from impact.maps import grid_for
+    from impact.analysis.compare import _unique_names
+    from impact.analysis.maps import grid_for
     from impact.racket import load_racket
-    from impact.uncertainty import has_replicas
+    from impact.analysis.uncertainty import has_replicas
 
     models = [load_racket(m) for m in models]
     if not models:

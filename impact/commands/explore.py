@@ -108,7 +108,7 @@ def run(args):
         where = next((f for k, f in named.items() if (exc.place or "").startswith(k)), None)
         raise (exc.at(file=where) if where else exc) from None
     text = explore_page(data)
-    from impact import html
+    from impact.views import html
     with OutputSet() as outs:
         html.write_page(outs.add(out), text)
     size = out.stat().st_size

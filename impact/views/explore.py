@@ -5,7 +5,7 @@ into the page as float32 arrays (base64, one grid per racket shared by every
 quantity and ball speed) beside the page's own script (``explore.js`` next to
 this module), which draws with plotly.js: the face maps of the quantity chosen
 from the menu with one colour scale, the sweet area's contour at the threshold
-the user sets and its area (computed in the page as :func:`impact.maps.sweet_area_m2`
+the user sets and its area (computed in the page as :func:`impact.analysis.maps.sweet_area_m2`
 does: bilinear values at the centres of 4 x 4 sub-cells per grid cell, each
 weighted by the exact area of its intersection with the head ellipse), the
 sweet spots, the centreline curves (Kawazoe, Figs. 9-10) and the sweet areas
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 EXTRA = "explore"
-REFINE = 4          # sub-cells per grid step of the page's sweet area (impact.maps.DEFAULT_REFINE)
+REFINE = 4          # sub-cells per grid step of the page's sweet area (impact.analysis.maps.DEFAULT_REFINE)
 
 
 def require_plotly():
@@ -57,7 +57,7 @@ def _spot(s, xc):
 
 def page_data(data) -> dict:
     """The JSON the page's script reads (see ``explore.js``)."""
-    from impact import html
+    from impact.views import html
     from impact.analysis.explore_data import QUANTITIES
 
     rackets = []
@@ -119,7 +119,7 @@ _STYLE_EXTRA = """
 
 def explore_page(data, title="Racket explorer") -> str:
     """The whole page (HTML text) of :class:`impact.analysis.explore_data.ExploreData`."""
-    from impact import html
+    from impact.views import html
     from modalid import __version__
 
     po = require_plotly()
@@ -170,7 +170,7 @@ plotly.js inlined, no network needed. Values are computed in SI units and shown 
 
 def conditions_words(data) -> str:
     """The conditions common to every ball speed, in words (the ball's speed left out)."""
-    from impact import html
+    from impact.views import html
     ref = next(r for r in data.rackets if r.name == data.reference)
     text = html.conditions_text(data.conditions[0], ref.properties.grip_axis_from_butt_m)
     return text.split("; ", 1)[1] if "; " in text else text

@@ -47,7 +47,7 @@ def face_svg(props, x_m, y_m, titles, colors=None, width_px=300) -> str:
     -----
     Drawing units are millimetres: horizontal = y, vertical = x_c + a - x (the tip up).
     """
-    from impact.html import escape
+    from impact.views.html import escape
 
     xc, a, b = props.head_center_from_butt_m, props.head_semi_axis_long_m, props.head_semi_axis_cross_m
     pad = 0.012
@@ -69,7 +69,7 @@ def face_svg(props, x_m, y_m, titles, colors=None, width_px=300) -> str:
 
 def linked_table(rows, columns, headers, text_columns=(), link_column=None) -> str:
     """:func:`impact.html.table` with row k as ``id="row-<k>"`` and ``link_column`` linking to ``#pt-<k>``."""
-    from impact.html import escape
+    from impact.views.html import escape
 
     text_columns = set(text_columns)
     link_column = columns[0] if link_column is None else link_column

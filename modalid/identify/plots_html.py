@@ -107,7 +107,7 @@ def stabilisation_figure(ident):
     """The plotly Figure of the interactive stabilisation diagram."""
     import plotly.graph_objects as go
 
-    from modalid.frf.file import FRF_UNITS
+    from modalid.data import FRF_UNITS
     from modalid.identify.metrics import mpc
 
     d = ident.diagram

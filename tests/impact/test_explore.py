@@ -4,7 +4,7 @@ The browser tests load the page from its file with the network off and check
 that it raises no error, that every racket is on it, that the menu switches the
 quantity, that a scripted hover returns at a grid node the values ``impact
 predict`` gives there (to the float32 rounding of the page's data), intervals
-included, and that the page's sweet area equals :func:`impact.maps.sweet_area_m2`.
+included, and that the page's sweet area equals :func:`impact.analysis.maps.sweet_area_m2`.
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from impact.analysis.explore_data import QUANTITIES, explore_data, quantity_valu
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
-from impact.maps import sweet_area_m2  # noqa: E402
+from impact.analysis.maps import sweet_area_m2  # noqa: E402
 from impact.restitution import initial_energy  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
 from modalid.data.replicas import ModalReplicas, StringBedReplicas  # noqa: E402
@@ -96,7 +96,7 @@ def test_intervals_bracket_the_replicas_and_a_separate_reference_comes_first():
     assert [r.name for r in data.rackets] == ["light", "flex"] and data.reference == "light"
     assert data.rackets[0].confidence is None and data.rackets[1].confidence == 0.9
     r = data.rackets[1]
-    from impact.uncertainty import predict_replicas
+    from impact.analysis.uncertainty import predict_replicas
     rp = predict_replicas(model, r.grid.points(), Conditions())
     lo, hi = rp.interval("ball_exit_speed_m_per_s", 0.9)
     np.testing.assert_allclose(r.speeds[0].lo["V_B"][r.grid.needed], lo, rtol=1e-12)
@@ -268,7 +268,7 @@ def test_the_page_in_a_browser_shows_every_racket_and_the_predicted_values(tmp_p
     r0 = data.rackets[0]
     e_map = np.array([[np.nan if v is None else v for v in row] for row in out["zAfter"]])
     np.testing.assert_allclose(e_map, r0.speeds[0].values["e"].T, rtol=1e-6, atol=1e-12)
-    # the page's sweet area is impact.maps.sweet_area_m2 on the same nodes (float32 values)
+    # the page's sweet area is impact.analysis.maps.sweet_area_m2 on the same nodes (float32 values)
     for got, r in zip(out["areas"], data.rackets):
         v32 = r.speeds[0].values["V_B"].astype(np.float32).astype(float)
         want = sweet_area_m2(r.grid, v32, T, "above", 4)

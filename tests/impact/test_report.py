@@ -1,4 +1,4 @@
-"""Measured vs predicted rebound power coefficients: ``impact.report`` and ``impact report``."""
+"""Measured vs predicted rebound power coefficients: ``impact.analysis.report`` and ``impact report``."""
 from __future__ import annotations
 
 import math
@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
 
-from impact import report  # noqa: E402
+from impact.analysis import report  # noqa: E402
 from impact.chain import predict  # noqa: E402
 from impact.cli import main  # noqa: E402
 from impact.conditions import Conditions  # noqa: E402
@@ -197,3 +197,23 @@ def test_report_rows_link_to_their_points_on_the_face(tmp_path, capsys):
         assert cx == pytest.approx(1000 * y, abs=0.05)
         assert (ey + eh / 2) - cy == pytest.approx(1000 * (x - xc), abs=0.05)
     assert got["target"] == "pt-2" and got["hot"] == ["pt-2"]
+
+
+def test_report_plot_draws_the_predicted_against_the_measured(tmp_path):
+    """ReboundReport.plot(): the scatter holds (measured, predicted) of both methods."""
+    import matplotlib.pyplot as plt
+    model = flexible()
+    e_true = at_rest(model, POINTS, SPEEDS)
+    csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e_true - OFFSETS) * SPEEDS)
+    rep = report.rebound_report(model, report.read_rebound_tests(csv, model.properties), n_centreline=11)
+    figs = rep.plot()
+    try:
+        assert set(figs) == {"scatter.png", "centreline.png"}
+        pts = {(round(float(x), 12), round(float(y), 12)) for ln in figs["scatter.png"].axes[0].get_lines()
+               for x, y in zip(ln.get_xdata(), ln.get_ydata())}
+        for m in ("approximate", "timedomain"):
+            for x, y in zip(rep.measured, rep.predicted[m]):
+                assert (round(float(x), 12), round(float(y), 12)) in pts
+    finally:
+        for f in figs.values():
+            plt.close(f)
