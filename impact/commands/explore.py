@@ -112,8 +112,9 @@ def run(args):
     with OutputSet() as outs:
         html.write_page(outs.add(out), text)
     size = out.stat().st_size
+    from impact.views.explore import conditions_words
     print(f"explored {len(data.rackets)} racket(s) (reference {data.reference}) at ball speed(s) "
-          f"{', '.join(f'{v:g}' for v in data.ball_speeds_m_per_s)} m/s; {html.conditions_text(cond)}")
+          f"{', '.join(f'{v:g}' for v in data.ball_speeds_m_per_s)} m/s; {conditions_words(data)}")
     for r in data.rackets:
         ci = f"; {100 * r.confidence:g} % intervals from {r.n_replicas} replicas" if r.confidence else ""
         print(f"  {r.name}: {int(r.grid.needed.sum())} grid nodes at {1000 * r.grid.step_m:g} mm{ci}")

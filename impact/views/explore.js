@@ -347,6 +347,7 @@
   document.getElementById("centreline").on("plotly_hover", ev => {
     if (ev.points && ev.points.length) showPoint(ev.points[0].x, 0);
   });
+  showPoint(0, 0);                 // the head centres, until the pointer moves
   window.EXPLORER = { timing: timing, data: D, state: state, atPoint: atPoint, sweetArea: sweetArea, draw: draw, showPoint: showPoint };
   document.body.dataset.ready = "yes";
 })();
