@@ -134,6 +134,11 @@ class ExploreData:
     ball_speeds_m_per_s: tuple
     conditions: tuple = field(default_factory=tuple)
 
+    def plot(self, title="Racket explorer") -> str:
+        """The explorer page, HTML text (:func:`impact.views.explore.explore_page`; needs plotly)."""
+        from impact.views.explore import explore_page
+        return explore_page(self, title=title)
+
 
 def quantity_values(columns, ball_mass_kg) -> dict:
     """{key: array} of every :data:`QUANTITIES` entry from predictions columns [SI].

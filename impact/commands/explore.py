@@ -72,7 +72,7 @@ def run(args):
 
     from impact.analysis.explore_data import explore_data
     from impact.racket import load_racket
-    from impact.views.explore import explore_page, require_plotly
+    from impact.views.explore import require_plotly
     from modalid.errors import InputError, ToolkitError
     from modalid.outputs import OutputSet, check_outputs
     from modalid.data.replicas import check_confidence
@@ -107,7 +107,7 @@ def run(args):
             named.setdefault(f"racket '{reference.name}'", args.reference)
         where = next((f for k, f in named.items() if (exc.place or "").startswith(k)), None)
         raise (exc.at(file=where) if where else exc) from None
-    text = explore_page(data)
+    text = data.plot()
     from impact.views import html
     with OutputSet() as outs:
         html.write_page(outs.add(out), text)
