@@ -17,7 +17,8 @@ its predict, map and report steps add ``--confidence 0.95`` (intervals, the hatc
 uncertain sweet area, error bars);
 
 then ``impact compare`` of the three modern rackets against the wooden one ->
-out/compare/, ``impact compare-methods out/is10.h5`` (the seed's approximate
+out/compare/, ``impact explore`` of all four (ball 10, 20 and 30 m/s, the wooden racket
+as the reference) -> out/explore.html, ``impact compare-methods out/is10.h5`` (the seed's approximate
 method against the time-domain simulation) -> out/methods_is10/, and a table of the numbers the seed gives: identified
 frequencies against Table 2, centre reduced masses against Table 1, IS-10's
 V_B against the wooden racket at the centre and the top against +5 % / +14 %.
@@ -48,6 +49,7 @@ REFERENCE = "wood"
 METHODS_RACKET = "is10"   # the racket whose two methods the demo compares
 CONFIDENCE_RACKET = "is10"   # its campaign.toml has [bootstrap] replicas: predictions with intervals
 CONFIDENCE = ["--confidence", "0.95"]
+EXPLORE_SPEEDS = "10,20,30"   # the ball speeds the explorer page offers
 SEED_TABLE1_REDUCED_MASS_G = {"is10": 179.0, "tsl": 152.0, "eos120a": 206.0}
 SEED_TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eos120a": (137, 322, 391, 605)}
 SEED_IS10_OVER_WOOD = {"centre": 0.05, "top": 0.14}
@@ -93,6 +95,9 @@ def run_all(dirs, out: Path, jobs: int) -> None:
                           out / "compare"], False)
     methods = ("impact", ["compare-methods", out / f"{METHODS_RACKET}.h5", *CONDITIONS, "-o",
                           out / f"methods_{METHODS_RACKET}"], False)
+    explore = ("impact", ["explore", *others, "--reference", out / f"{REFERENCE}.h5", "--torque-n-m", "56.9",
+                          "--ball-speeds", EXPLORE_SPEEDS, "-o", out / "explore.html"], True)
+    with_explore = REFERENCE in names and _explore_available()
     # the longest campaign (the bootstrap's) first, so that it does not finish last alone
     order = sorted(names, key=lambda n: (n != CONFIDENCE_RACKET, names.index(n)))
 
@@ -106,7 +111,8 @@ def run_all(dirs, out: Path, jobs: int) -> None:
                 print(text, end="", flush=True)
                 if rc:
                     failed(step, rc)
-        for step in ([compare] if REFERENCE in names else []) + ([methods] if METHODS_RACKET in names else []):
+        for step in ([compare] if REFERENCE in names else []) + ([methods] if METHODS_RACKET in names else []) + \
+                ([explore] if with_explore else []):
             rc, text = run_step(*step)
             print(text, end="", flush=True)
             if rc:
@@ -137,6 +143,8 @@ def run_all(dirs, out: Path, jobs: int) -> None:
                 if later["compare"] and done_models == set(names):
                     later["compare"] = False
                     running[pool.submit(run_step, *compare)] = ("impact", "compare", compare)
+                    if with_explore:
+                        running[pool.submit(run_step, *explore)] = ("impact", "explore", explore)
 
 
 #: what the steps import, loaded once before the worker processes fork (each would import it again)
@@ -158,6 +166,16 @@ def _preload() -> None:
 
 def _dir(dirs, name):
     return next(d for d in dirs if d.name == name)
+
+
+def _explore_available() -> bool:
+    """Whether the explorer can run (the explore extra, plotly); says why not otherwise."""
+    import importlib.util
+    if importlib.util.find_spec("plotly") is None:
+        print("note: out/explore.html skipped: impact explore needs the explore extra "
+              "(pip install 'modalid-impact[explore]')")
+        return False
+    return True
 
 
 def rackets():
@@ -272,7 +290,7 @@ def main(argv=None) -> int:
         mp = out / f"{name}_map.png"
         written += [out / f"{name}.h5", out / f"{name}_centreline.csv", mp, mp.with_suffix(".csv"),
                     out / f"report_{name}"]
-    written += [p for p in (out / "compare", out / f"methods_{METHODS_RACKET}") if p.exists()]
+    written += [p for p in (out / "compare", out / f"methods_{METHODS_RACKET}", out / "explore.html") if p.exists()]
     print("\n".join(numbers(out, names)))
     print(f"\ndemo finished in {time.perf_counter() - t0:.1f} s; outputs in {out}/:")
     for w in written:
