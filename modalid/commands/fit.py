@@ -1,12 +1,19 @@
 """Fit modes to FRFs: poles, stabilisation, automatic selection, mass-normalised shapes.
 
-``modalid fit FRF.h5|FRF.uff [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
+``modalid fit FRF.h5|FRF.uff [RUN2 ...] [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
 [--modes auto|F1,F2,...] [--method plscf|lsce] [--plots DIR] [--bootstrap N [--bootstrap-seed S]
 [--bootstrap-refit local|full]] -o MODES.h5``
 
 ``--bootstrap N`` refits N resamples of the accepted hits (or, without per-hit
 spectra, N draws from the covariance of the fit) and stores the replicas in
 /modal/replicas (:mod:`modalid.identify.bootstrap`, docs/uncertainty.rst).
+
+Several FRF files (runs: face and frame, two accelerometer positions, hammer
+and shaker) are fitted together (:mod:`modalid.frf.combine`): one set of poles
+for every FRF of every run, one set of shapes over the union of the points,
+scaled from every driving point, and the runs' agreement at the points they
+share is printed and stored (:mod:`modalid.identify.runs`,
+docs/identification_runs.rst).
 
 Writes a partial racket model file with the ``/modal`` group only (join it
 with ``modalid build --modes MODES.h5``) and prints the mode table (frequency,
@@ -36,8 +43,11 @@ _RULE = AutoRule()
 
 
 def configure(p):
-    p.add_argument("frf", metavar="FRF.h5|FRF.uff", help="FRF set (from 'modalid frf') or a UFF file of FRFs (58)")
-    p.add_argument("--points", metavar="POINTS.csv", help="point table point,x_m,y_m,region (replaces the file's)")
+    p.add_argument("frf", metavar="FRF.h5|FRF.uff", nargs="+",
+                   help="FRF set (from 'modalid frf') or a UFF file of FRFs (58); several: runs fitted together "
+                        "(one set of poles and shapes)")
+    p.add_argument("--points", metavar="POINTS.csv",
+                   help="point table point,x_m,y_m,region (replaces the file's; every run's)")
     p.add_argument("--band-hz", nargs=2, type=float, required=True, metavar=("FMIN", "FMAX"), help="band to fit [Hz]")
     p.add_argument("--max-order", type=int, default=DEFAULT_MAX_ORDER, metavar="N",
                    help=f"highest model order in pole pairs (default {DEFAULT_MAX_ORDER})")
@@ -138,6 +148,38 @@ def load_frf_set(path, points=None):
     return s
 
 
+def load_runs(paths, points=None, flip_response_sign=False):
+    """The FRF set of one file, or of several runs combined (:func:`modalid.frf.combine.combine_runs`).
+
+    Returns
+    -------
+    (FrfSet, CombinedRuns or None)   None for one file (fitted as it is)
+    """
+    import dataclasses
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    sets = []
+    for path in paths:
+        s = load_frf_set(path, points)
+        if flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
+            spectra = s.spectra
+            if spectra is not None:
+                spectra = dataclasses.replace(spectra, response=-spectra.response)
+            s = dataclasses.replace(s, frf=-s.frf, spectra=spectra)
+        sets.append(s)
+    if len(sets) == 1:
+        return sets[0], None
+    from modalid.frf.combine import combine_runs
+    seen = {}
+    for path in paths:
+        key = Path(path).resolve()
+        if key in seen:
+            from modalid.errors import InputError
+            raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
+        seen[key] = path
+    combined = combine_runs(sets, [str(p) for p in paths])
+    return combined.frf_set, combined
+
+
 def run(args):
     from modalid.data import Provenance, RacketModel
     from modalid.identify.pipeline import identify
@@ -153,13 +195,9 @@ def run(args):
     if args.blas_threads < 0:
         from modalid.errors import InputError
         raise InputError(f"must be >= 0, got {args.blas_threads}", place="option --blas-threads")
-    frf_set = load_frf_set(args.frf, args.points)
-    if args.flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
-        import dataclasses
-        spectra = frf_set.spectra
-        if spectra is not None:
-            spectra = dataclasses.replace(spectra, response=-spectra.response)
-        frf_set = dataclasses.replace(frf_set, frf=-frf_set.frf, spectra=spectra)
+    import numpy as np
+    frf_set, combined = load_runs(args.frf, args.points, args.flip_response_sign)
+    files = args.frf[0] if combined is None else " + ".join(args.frf)
     try:
         ident = identify(frf_set, args.band_hz, max_order=args.max_order, method=args.method, modes=modes,
                          tolerances=tol, rule=rule, driving_points=args.driving_point,
@@ -168,9 +206,9 @@ def run(args):
     except Exception as exc:
         from modalid.errors import ToolkitError
         if isinstance(exc, ToolkitError):
-            raise exc.at(file=args.frf) from None
+            raise exc.at(file=files) from None
         raise
-    sources = [source("frf", args.frf)] + ([source("points", args.points)] if args.points else [])
+    sources = [source("frf", p) for p in args.frf] + ([source("points", args.points)] if args.points else [])
     boot = None
     if args.bootstrap is not None:
         from modalid.identify.bootstrap import bootstrap_modes
@@ -186,17 +224,27 @@ def run(args):
         except Exception as exc:
             from modalid.errors import ToolkitError
             if isinstance(exc, ToolkitError):
-                raise exc.at(file=args.frf) from None
+                raise exc.at(file=files) from None
             raise
     settings = dict(ident.settings, flip_response_sign=bool(args.flip_response_sign))
+    agreement = None
+    if combined is not None:
+        from modalid.identify.runs import run_agreement
+        agreement = run_agreement(ident, combined)
+        settings["runs"] = [r.describe() for r in combined.runs]
+        settings["runs_matrix"] = combined.describe()
     if boot is not None:
         settings["bootstrap"] = {"n_replicas": boot.replicas.n_replicas, "seed": boot.replicas.seed,
                                  "refit": boot.replicas.refit, "source": boot.replicas.source}
-    model = RacketModel(name=args.name or Path(args.frf).stem,
-                        modal=ident.modal_model() if boot is None else boot.modal,
+    modal = ident.modal_model() if boot is None else boot.modal
+    if agreement is not None:
+        import dataclasses
+        modal = dataclasses.replace(modal, extras={**modal.extras, **agreement.extras()})
+    model = RacketModel(name=args.name or Path(args.frf[0]).stem,
+                        modal=modal,
                         provenance=Provenance(sources=tuple(sources), settings=settings,
-                                              fit_quality={"fit_error_mean": float(ident.fit_error.mean()),
-                                                           "fit_error_max": float(ident.fit_error.max())}),
+                                              fit_quality={"fit_error_mean": float(np.nanmean(ident.fit_error)),
+                                                           "fit_error_max": float(np.nanmax(ident.fit_error))}),
                         modal_replicas=None if boot is None else boot.replicas)
     if args.plots:
         from modalid.outputs import OutputSet
@@ -207,7 +255,11 @@ def run(args):
     else:
         written = []
         write_model(args.output, model)
+    if combined is not None:
+        print(combined.describe())
     print(ident.format_table())
+    if agreement is not None:
+        print(agreement.format())
     if boot is not None:
         from modalid.identify.bootstrap import format_replicas
         print(format_replicas(model.modal, boot))

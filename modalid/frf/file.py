@@ -15,6 +15,8 @@ Schema ``frf-set``, version 2 (docs/schemas.rst)::
           hit_row (n_used) row of the hit in the hit log, input_index (n_used),
           measured (n_used, n_outputs), force (n_freq, n_used) complex,
           response (n_freq, n_used, n_outputs) complex
+    measured (n_outputs, n_inputs) (optional) 1 where the FRF was measured; only written when some
+          FRF of the matrix was not (several runs combined, :mod:`modalid.frf.combine`)
 
 Version 2 only adds the optional ``hits/spectra`` group (:class:`HitSpectra`),
 from which ``modalid fit --bootstrap`` re-estimates the FRFs of a resample of
@@ -130,6 +132,8 @@ class FrfSet:
     measured_direction : "x" | "y" | "z" | "none"   axis of the hammer and the sensors (the FRFs are
                          along its + direction); "none" when the records do not say
     spectra : HitSpectra or None  per-hit DFTs (schema v2; None for imported FRFs and v1 files)
+    measured : ndarray of bool (n_outputs, n_inputs) or None   which FRFs were measured (None: all); an
+               FRF not measured (several runs combined, :mod:`modalid.frf.combine`) is 0 with coherence 0
     """
 
     frequency_hz: Any
@@ -147,6 +151,7 @@ class FrfSet:
     n_averaged: Any = None
     measured_direction: str = "none"
     spectra: HitSpectra | None = None
+    measured: Any = None
 
     def __post_init__(self):
         if self.measured_direction not in DIRECTIONS:
@@ -181,6 +186,12 @@ class FrfSet:
         if self.n_averaged is None:
             object.__setattr__(self, "n_averaged", np.ones((len(outs), len(ins)), dtype=int))
         _array(self, "n_averaged", (len(outs), len(ins)), dtype=int)
+        if self.measured is not None:
+            meas = _array(self, "measured", (len(outs), len(ins)), dtype=bool)
+            if not (meas.any(axis=0).all() and meas.any(axis=1).all()):
+                raise ValidationError("every output and every input needs a measured FRF", place="field 'measured'")
+            if meas.all():
+                object.__setattr__(self, "measured", None)
         sp = self.spectra
         if sp is not None:
             if not isinstance(sp, HitSpectra):
@@ -192,6 +203,18 @@ class FrfSet:
                               or sp.hit_row.min() < 0 or sp.hit_row.max() >= len(self.hits.hit)):
                 raise ValidationError("per-hit spectra point outside the inputs or the hit log",
                                       place="group hits/spectra")
+
+    @property
+    def complete(self) -> bool:
+        """Every FRF of the output x input matrix measured."""
+        return self.measured is None
+
+    @property
+    def measured_mask(self) -> np.ndarray:
+        """(n_outputs, n_inputs) bool: which FRFs were measured."""
+        if self.measured is None:
+            return np.ones(self.frf.shape[1:], dtype=bool)
+        return np.asarray(self.measured, dtype=bool)
 
     @property
     def omega_rad_per_s(self) -> np.ndarray:
@@ -238,6 +261,8 @@ def write_frf_set(path, s: FrfSet) -> Path:
             _num_ds(h, "accepted", s.hits.accepted, "1")
             _text_ds(h, "reason", s.hits.reason)
             _num_ds(h, "n_averaged", s.n_averaged, "1")
+            if s.measured is not None:
+                _num_ds(f, "measured", np.asarray(s.measured, dtype=np.int8), "1")
             if s.spectra is not None:
                 from modalid.io.records import RESPONSE_UNITS
                 resp_unit = {"receptance": RESPONSE_UNITS["displacement"], "mobility": RESPONSE_UNITS["velocity"],
@@ -296,7 +321,8 @@ def read_frf_set(path) -> FrfSet:
                           estimator=attr("estimator", "H1"),
                           exponential_window_tau_s=float(attr("exponential_window_tau_s", 0.0)),
                           hits=hits, n_averaged=n_avg, spectra=spectra,
-                          measured_direction=str(attr("measured_direction", "none")))
+                          measured_direction=str(attr("measured_direction", "none")),
+                          measured=f["measured"][()].astype(bool) if "measured" in f else None)
         except ValidationError as exc:
             raise SchemaError(exc.problem, file=path, place=exc.place) from None
         except (KeyError, ValueError, TypeError, OSError) as exc:

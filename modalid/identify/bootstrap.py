@@ -172,7 +172,7 @@ def local_fit(frf_set, band_hz, poles, driving_points=None, lower: bool = True, 
     lam = remove_window_damping(ref.poles[0], frf_set.exponential_window_tau_s)
     fn, z = modal_from_poles(lam)
     modes = real_shapes(ref.residues[0], lam, frf_set.output_point_id, frf_set.input_point_id,
-                        driving_points=driving_points)
+                        driving_points=driving_points, measured=frf_set.measured)
     ids = [p for p in frf_set.point_id if p in modes.point_id]
     table = {p: i for i, p in enumerate(frf_set.point_id)}
     nominal = ModalModel(fn, z, tuple(ids), frf_set.point_xy_m[[table[p] for p in ids]],

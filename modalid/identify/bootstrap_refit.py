@@ -52,7 +52,7 @@ def _shapes(spec, residues, poles, nominal):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)
         modes = real_shapes(residues, poles, s.output_point_id, s.input_point_id,
-                            driving_points=list(spec.driving_points) or None)
+                            driving_points=list(spec.driving_points) or None, measured=s.measured)
     ids = [p for p in s.point_id if p in modes.point_id]
     rows = [modes.point_id.index(p) for p in ids]
     phi = modes.shape[rows]

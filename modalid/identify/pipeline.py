@@ -140,6 +140,11 @@ class Identification:
             "mode_cut_by_band_edge": (np.asarray(self.cut_by_edge).astype(np.int8), "1"),
             "out_of_band_pole_rad_per_s": (np.asarray(self.out_of_band_poles, dtype=complex), "rad/s"),
         }
+        und = self.real_modes.undetermined
+        if not s.complete:              # several runs, an incomplete matrix: which FRFs, which values rest on noise
+            extras["frf_measured"] = (s.measured_mask.astype(np.int8), "1")
+            if und is not None:
+                extras["mode_point_undetermined"] = (np.asarray(und)[rows].astype(np.int8), "1")
         if self.evidence is not None:
             extras.update({"mode_contribution": (self.evidence.contribution, "1"),
                            "mode_fit_gain": (self.evidence.fit_gain, "1"),
@@ -183,7 +188,8 @@ class Identification:
         return fns[what](self, ax=ax, **kw)
 
     def mode_flags(self) -> list[str]:
-        """Per mode: "E" peak cut by a band edge, "S" no reliable driving point, "W" wrong-sign driving residue."""
+        """Per mode: "E" peak cut by a band edge, "S" no reliable driving point, "W" wrong-sign driving residue,
+        "U" shape undetermined at some points (several runs: measured only against references near its node)."""
         rm = self.real_modes
         out = []
         for k in range(self.n_modes):
@@ -191,6 +197,8 @@ class Identification:
             if rm.driving_points:
                 fl += "S" if not rm.scale_reliable[k] and rm.mode_scaled[k] else ""
                 fl += "W" if not rm.mode_scaled[k] else ""
+            if rm.undetermined is not None and np.any(rm.undetermined[:, k]):
+                fl += "U"
             out.append(fl)
         return out
 
@@ -273,7 +281,7 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
     H = frf_set.frf[idx]
     Hw = as_accelerance(f, H, frf_set.frf_kind)
     coh = frf_set.coherence[idx]
-    ps = estimate_poles(method, f, Hw, wide, max_order=max_order, progress=progress)
+    ps = estimate_poles(method, f, Hw, wide, max_order=max_order, progress=progress, measured=frf_set.measured)
     diagram = stabilize(ps, tolerances, f, Hw, "accelerance")
     if isinstance(modes, str):
         if modes != "auto":
@@ -332,7 +340,8 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
     lam = remove_window_damping(lam_id, frf_set.exponential_window_tau_s)
     fn, zeta = modal_from_poles(lam)
     modes_real = real_shapes(fit.residues, lam, frf_set.output_point_id, frf_set.input_point_id,
-                             driving_points=driving_points, residue_stderr=fit.residue_stderr)
+                             driving_points=driving_points, residue_stderr=fit.residue_stderr,
+                             measured=frf_set.measured)
     m = lam.size
     mp = mpc(fit.residues.reshape(-1, m))
     settings = dict(method=method, max_order=int(max_order), band_hz=list(band), fit_band_hz=list(wide),

@@ -201,11 +201,13 @@ def mode_grid(n: int) -> tuple[int, int]:
 
 
 def frf_fit_pairs(frf_set) -> list[tuple[int, int]]:
-    """Every (output, input) index pair, driving points first."""
+    """Every measured (output, input) index pair, driving points first."""
     s = frf_set
-    pairs = [(o, i) for i, p in enumerate(s.input_point_id) for o, q in enumerate(s.output_point_id) if p == q]
+    meas = s.measured_mask
+    pairs = [(o, i) for i, p in enumerate(s.input_point_id) for o, q in enumerate(s.output_point_id)
+             if p == q and meas[o, i]]
     pairs += [(o, i) for o in range(len(s.output_point_id)) for i in range(len(s.input_point_id))
-              if (o, i) not in pairs]
+              if (o, i) not in pairs and meas[o, i]]
     return pairs
 
 

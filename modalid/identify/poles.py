@@ -143,10 +143,32 @@ def lsce_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> PoleS
 ESTIMATORS = {"plscf": plscf_poles, "lsce": lsce_poles}
 
 
-def estimate_poles(method, frequency_hz, frf, band_hz, max_order=50, progress=None) -> PoleSet:
-    """Dispatch to the estimator named ``method`` (a key of :data:`ESTIMATORS`)."""
+def estimate_poles(method, frequency_hz, frf, band_hz, max_order=50, progress=None, measured=None) -> PoleSet:
+    """Dispatch to the estimator named ``method`` (a key of :data:`ESTIMATORS`).
+
+    ``measured`` (n_outputs, n_inputs) bool marks the FRFs measured when the
+    matrix is incomplete (several runs, :mod:`modalid.frf.combine`): the
+    poly-reference model needs every reference of an output row, so the poles
+    are then those of the common-denominator model of every measured FRF (each
+    FRF one row, one reference), and the vectors are put back on the matrix
+    with zeros where no FRF was measured.
+    """
     try:
         fn = ESTIMATORS[method]
     except KeyError:
         raise FitError(f"unknown method {method!r}; known: {', '.join(ESTIMATORS)}", place="option --method") from None
-    return fn(frequency_hz, frf, band_hz, max_order=max_order, progress=progress)
+    if measured is None or np.all(measured):
+        return fn(frequency_hz, frf, band_hz, max_order=max_order, progress=progress)
+    mask = np.asarray(measured, dtype=bool)
+    H = np.asarray(frf)[:, mask][:, :, None]                     # (n_freq, n_measured, 1)
+    ps = fn(frequency_hz, H, band_hz, max_order=max_order, progress=progress)
+    flat = mask.ravel()
+
+    def spread(v):
+        if v is None:
+            return None
+        out = np.zeros((v.shape[0], flat.size), dtype=complex)
+        out[:, flat] = v
+        return out
+    return PoleSet(ps.method, ps.band_hz, ps.orders, ps.poles, tuple(spread(v) for v in ps.vectors),
+                   mask.shape[0], mask.shape[1], ps.sample_time_s)

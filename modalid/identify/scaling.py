@@ -82,6 +82,9 @@ class RealModes:
     driving_share : ndarray (n_driving, n_modes)   q_dk of each driving point [-]
     driving_error : ndarray (n_driving, n_modes)   relative standard error of Re r_ddk [-] (nan: unknown)
     driving_residue : ndarray (n_driving, n_modes)  Re r_ddk of the rank-one fit [1/kg]
+    undetermined : ndarray of bool (n_points, n_modes)  the point's value rests only on FRFs whose other
+                   point sits near a node of the mode (several runs with an incomplete matrix: shrunk to 0,
+                   :func:`rank_one`); all False for a complete matrix
     """
 
     point_id: tuple
@@ -95,10 +98,11 @@ class RealModes:
     driving_share: Any = None
     driving_error: Any = None
     driving_residue: Any = None
+    undetermined: Any = None
 
 
 def real_shapes(residues, poles, output_point_id, input_point_id, driving_points=None, residue_stderr=None,
-                min_share=MIN_SHARE, max_error=MAX_ERROR, warn=True) -> RealModes:
+                min_share=MIN_SHARE, max_error=MAX_ERROR, warn=True, measured=None) -> RealModes:
     """Real (mass-normalised when possible) shapes from complex residues.
 
     Parameters
@@ -114,6 +118,10 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         Reliability of a driving point (module notes).
     warn : bool
         Warn (PhysicsWarning) about wrong-sign and unreliable scaling.
+    measured : ndarray of bool (n_outputs, n_inputs), optional
+        The FRFs measured (several runs combined; None: all): the rank-one
+        approximation is fitted to the measured residues only
+        (:func:`rank_one`), and a driving point needs its own FRF measured.
 
     Returns
     -------
@@ -124,11 +132,15 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     lam = np.asarray(poles, dtype=complex)
     r = modal_residues(residues, lam)
     n_o, n_i, m = r.shape
+    mask = None if measured is None or np.all(measured) else np.asarray(measured, dtype=bool)
+
+    def has_own_frf(p):
+        return mask is None or bool(mask[outs.index(p), ins.index(p)])
     if driving_points is None:
-        driving = [p for p in outs if p in ins]
+        driving = [p for p in outs if p in ins and has_own_frf(p)]
     else:
         driving = [str(p) for p in driving_points]
-        bad = [p for p in driving if p not in outs or p not in ins]
+        bad = [p for p in driving if p not in outs or p not in ins or not has_own_frf(p)]
         if bad:
             raise FitError(f"point {bad[0]!r} is not both an output and an input, so it is no driving point",
                            place="option --driving-point")
@@ -146,9 +158,9 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     scaled = np.zeros(m, dtype=bool)
     reliable = np.zeros(m, dtype=bool)
     used = []
+    undetermined = np.zeros((len(points), m), dtype=bool)
     for k in range(m):
-        U, S, Vt = np.linalg.svd(r[:, :, k].real, full_matrices=False)
-        u, v, sig = U[:, 0], Vt[0], S[0]
+        u, v, sig, und_u, und_v = rank_one(r[:, :, k].real, mask, full=True)
         if nd:
             share[:, k] = np.abs(u[oi] * v[ii]) / max(np.max(np.abs(u)) * np.max(np.abs(v)), 1e-300)
             rdd[:, k] = sig * u[oi] * v[ii]
@@ -170,10 +182,14 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         vals = {}
         if nd or len(ins) < len(outs):
             for j, p in enumerate(outs):
-                vals.setdefault(p, []).append(psi[j])
+                vals.setdefault(p, []).append((psi[j], und_u[j]))
         if nd or len(ins) >= len(outs):
             for j, p in enumerate(ins):
-                vals.setdefault(p, []).append(lv[j])
+                vals.setdefault(p, []).append((lv[j], und_v[j]))
+        for n, p in enumerate(points):          # the determined values of a point, where it has any
+            known = [x for x, und in vals[p] if not und]
+            undetermined[n, k] = not known
+            vals[p] = known or [x for x, _ in vals[p]]
         col = np.array([np.mean(vals[p]) for p in points])
         if col[np.argmax(np.abs(col))] < 0:
             col = -col
@@ -181,10 +197,64 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
             col = col / np.max(np.abs(col))
         shape[:, k] = col
     rm = RealModes(tuple(points), shape, bool(nd) and bool(scaled.all()), tuple(driving), r, scaled,
-                   reliable if nd else np.zeros(m, dtype=bool), tuple(used), share, err, rdd)
+                   reliable if nd else np.zeros(m, dtype=bool), tuple(used), share, err, rdd, undetermined)
     if warn and nd:
         _warn(rm, lam)
     return rm
+
+
+def rank_one(a, mask=None, noise=None, iterations=200, tol=1e-12, full=False):
+    """Best rank-one approximation ``sigma u v^T`` of a real matrix (u, v unit vectors), of its entries in ``mask``.
+
+    Without a mask (or with every entry in it): the leading singular triplet.
+    With a mask: alternating least squares over the masked entries, started
+    from the leading singular vectors of the matrix with the unmasked entries
+    0; with ``noise`` (the standard error of an entry; None: the RMS misfit of
+    the plain alternating least squares over its degrees of freedom,
+    ``n_masked - (n_rows + n_columns - 1)``) regularised:
+
+        v_i = sum_o u_o a_oi / (sum_o u_o^2 + noise^2 / mean(v^2))
+
+    over the o measured with i (``u`` likewise): the estimate of a component
+    measured only against components near a node (``sum_o u_o^2`` below the
+    noise term, its value ~ noise / noise) is shrunk to 0 instead of amplifying
+    the noise, and reported as undetermined (``full``).  A connected pattern
+    determines ``u v^T`` up to the scale ``sigma`` absorbs.
+
+    Returns
+    -------
+    (u, v, sigma), and with ``full`` also (undetermined_u, undetermined_v) bool arrays
+    """
+    a = np.asarray(a, dtype=float)
+    U, S, Vt = np.linalg.svd(np.where(mask, a, 0.0) if mask is not None else a, full_matrices=False)
+    u, v, sig = U[:, 0], Vt[0], S[0]
+    if mask is None or np.all(mask):
+        none = (np.zeros(u.size, bool), np.zeros(v.size, bool))
+        return (u, v, sig) + (none if full else ())
+    m = np.asarray(mask, dtype=float)
+    am = np.where(mask, a, 0.0)
+    u, v = u * np.sqrt(sig), v * np.sqrt(sig)
+    if noise is None:
+        u0, v0, s0 = rank_one(a, mask, noise=0.0, iterations=iterations, tol=tol)
+        dof = int(m.sum()) - (a.shape[0] + a.shape[1] - 1)
+        res = float(np.sum((am - m * (s0 * np.outer(u0, v0))) ** 2))
+        noise = np.sqrt(res / dof) if dof > 0 else 0.0
+    n2 = float(noise) ** 2
+    prev, total = np.inf, float(np.sum(am ** 2))
+    for _ in range(iterations):
+        dv = m.T @ (u * u)
+        v = (am.T @ u) / np.maximum(dv + n2 / max(float(np.mean(v * v)), 1e-300), 1e-300)
+        du = m @ (v * v)
+        u = (am @ v) / np.maximum(du + n2 / max(float(np.mean(u * u)), 1e-300), 1e-300)
+        res = float(np.sum((am - m * np.outer(u, v)) ** 2))
+        if prev - res <= tol * total:
+            break
+        prev = res
+    und_v = dv * np.mean(v * v) < n2
+    und_u = du * np.mean(u * u) < n2
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    out = (U[:, 0], Vt[0], 0.0) if nu == 0 or nv == 0 else (u / nu, v / nv, float(nu * nv))
+    return out + ((und_u, und_v) if full else ())
 
 
 def _hz(lam, ks):

@@ -7,7 +7,9 @@ from modalid.identify.scaling import sign_diagnosis
 
 FLAG_TEXT = {"E": "peak cut by a band edge (damping and residues rest on part of the peak)",
              "S": "no driving point scales it reliably (near a node, or its residue poorly determined)",
-             "W": "driving-point residue of the wrong sign: not mass-normalised"}
+             "W": "driving-point residue of the wrong sign: not mass-normalised",
+             "U": "shape undetermined at some points, shrunk to 0 (several runs: those points were measured only "
+                  "against references near the mode's node; /modal extras mode_point_undetermined)"}
 
 
 def mode_table(ident) -> list[dict]:
@@ -36,9 +38,10 @@ def format_table(ident) -> str:
     for code, text in FLAG_TEXT.items():
         if any(code in r["flags"] for r in rows):
             lines.append(f"(flag {code}: {text})")
-    lines.append(f"fit error per FRF (|H - H_fit|^2 / |H|^2): mean {fe.mean():.2e}, worst {fe.max():.2e} "
-                 f"({ident.frf_set.output_point_id[fe.argmax() // fe.shape[1]]} / "
-                 f"{ident.frf_set.input_point_id[fe.argmax() % fe.shape[1]]})")
+    worst = int(np.nanargmax(fe))           # nan: an FRF no run measured (several runs combined)
+    lines.append(f"fit error per FRF (|H - H_fit|^2 / |H|^2): mean {np.nanmean(fe):.2e}, worst {np.nanmax(fe):.2e} "
+                 f"({ident.frf_set.output_point_id[worst // fe.shape[1]]} / "
+                 f"{ident.frf_set.input_point_id[worst % fe.shape[1]]})")
     rm = ident.real_modes
     diag = sign_diagnosis(rm)
     if diag:

@@ -47,7 +47,7 @@ def describe_modal(m) -> list[str]:
             line += f"  {float(mpc[k]):.3f}"
         out.append(line)
     if err is not None and np.size(err):
-        out.append(f"  FRF fit error: median {np.median(err):.3g}, worst {np.max(err):.3g}")
+        out.append(f"  FRF fit error: median {np.nanmedian(err):.3g}, worst {np.nanmax(err):.3g}")
     return out
 
 
