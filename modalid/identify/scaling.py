@@ -57,6 +57,7 @@ from modalid.errors import FitError, PhysicsWarning
 
 MIN_SHARE = 0.1
 MAX_ERROR = 0.1
+SIGNIFICANT = 3.0        # a row of a masked rank-one fit sees a mode beyond 3 sigma of a chi-square of noise
 
 
 def modal_residues(residues, poles):
@@ -83,7 +84,7 @@ class RealModes:
     driving_error : ndarray (n_driving, n_modes)   relative standard error of Re r_ddk [-] (nan: unknown)
     driving_residue : ndarray (n_driving, n_modes)  Re r_ddk of the rank-one fit [1/kg]
     undetermined : ndarray of bool (n_points, n_modes)  the point's value rests only on FRFs whose other
-                   point sits near a node of the mode (several runs with an incomplete matrix: shrunk to 0,
+                   point sits near a node of the mode (several runs with an incomplete matrix: set to 0,
                    :func:`rank_one`); all False for a complete matrix
     """
 
@@ -160,7 +161,10 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     used = []
     undetermined = np.zeros((len(points), m), dtype=bool)
     for k in range(m):
-        u, v, sig, und_u, und_v = rank_one(r[:, :, k].real, mask, full=True)
+        noise = None
+        if mask is not None and residue_stderr is not None:     # se of Re r = 2 w_d se(Im A)
+            noise = np.maximum(2 * abs(lam[k].imag) * np.asarray(residue_stderr)[:, :, k].imag, 1e-300)
+        u, v, sig, und_u, und_v = rank_one(r[:, :, k].real, mask, noise=noise, full=True)
         if nd:
             share[:, k] = np.abs(u[oi] * v[ii]) / max(np.max(np.abs(u)) * np.max(np.abs(v)), 1e-300)
             rdd[:, k] = sig * u[oi] * v[ii]
@@ -203,23 +207,22 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     return rm
 
 
-def rank_one(a, mask=None, noise=None, iterations=200, tol=1e-12, full=False):
+def rank_one(a, mask=None, noise=None, iterations=2000, tol=1e-9, full=False):
     """Best rank-one approximation ``sigma u v^T`` of a real matrix (u, v unit vectors), of its entries in ``mask``.
 
     Without a mask (or with every entry in it): the leading singular triplet.
-    With a mask: alternating least squares over the masked entries, started
-    from the leading singular vectors of the matrix with the unmasked entries
-    0; with ``noise`` (the standard error of an entry; None: the RMS misfit of
-    the plain alternating least squares over its degrees of freedom,
-    ``n_masked - (n_rows + n_columns - 1)``) regularised:
-
-        v_i = sum_o u_o a_oi / (sum_o u_o^2 + noise^2 / mean(v^2))
-
-    over the o measured with i (``u`` likewise): the estimate of a component
-    measured only against components near a node (``sum_o u_o^2`` below the
-    noise term, its value ~ noise / noise) is shrunk to 0 instead of amplifying
-    the noise, and reported as undetermined (``full``).  A connected pattern
-    determines ``u v^T`` up to the scale ``sigma`` absorbs.
+    With a mask (several runs, an incomplete matrix): alternating least
+    squares over the masked entries, started from the leading singular vectors
+    of the matrix with the unmasked entries 0, after a test of what the data
+    determine.  A row *sees* the component when its entries stand out of their
+    noise, ``chi2_o = sum_i (a_oi / s_oi)^2 > n_o + 3 sqrt(2 n_o)`` (the 3-sigma
+    bound of a chi-square of ``n_o`` entries of pure noise), a column likewise;
+    a column none of whose measured rows sees it (a point measured only against
+    references on a node of the mode: its value would be a ratio of noises) is
+    undetermined and set to 0, a row likewise; the others are fitted on the
+    entries between determined rows and columns.  ``noise`` is the standard
+    error ``s_oi`` of each entry (a matrix, or one value; None: the RMS misfit of
+    the plain fit over its degrees of freedom ``n_masked - (n_rows + n_columns - 1)``).
 
     Returns
     -------
@@ -228,33 +231,49 @@ def rank_one(a, mask=None, noise=None, iterations=200, tol=1e-12, full=False):
     a = np.asarray(a, dtype=float)
     U, S, Vt = np.linalg.svd(np.where(mask, a, 0.0) if mask is not None else a, full_matrices=False)
     u, v, sig = U[:, 0], Vt[0], S[0]
+    und_u, und_v = np.zeros(u.size, bool), np.zeros(v.size, bool)
     if mask is None or np.all(mask):
-        none = (np.zeros(u.size, bool), np.zeros(v.size, bool))
-        return (u, v, sig) + (none if full else ())
-    m = np.asarray(mask, dtype=float)
-    am = np.where(mask, a, 0.0)
-    u, v = u * np.sqrt(sig), v * np.sqrt(sig)
+        return (u, v, sig) + ((und_u, und_v) if full else ())
+    mask = np.asarray(mask, dtype=bool)
     if noise is None:
-        u0, v0, s0 = rank_one(a, mask, noise=0.0, iterations=iterations, tol=tol)
-        dof = int(m.sum()) - (a.shape[0] + a.shape[1] - 1)
-        res = float(np.sum((am - m * (s0 * np.outer(u0, v0))) ** 2))
+        u0, v0, s0 = _masked_als(a, mask, u * np.sqrt(sig), v * np.sqrt(sig), iterations, tol)
+        dof = int(mask.sum()) - (a.shape[0] + a.shape[1] - 1)
+        res = float(np.sum(np.where(mask, a - s0 * np.outer(u0, v0), 0.0) ** 2))
         noise = np.sqrt(res / dof) if dof > 0 else 0.0
-    n2 = float(noise) ** 2
+    se = np.broadcast_to(np.asarray(noise, dtype=float), a.shape)
+    if np.all(se > 0):
+        z2 = np.where(mask, (a / se) ** 2, 0.0)
+        n_row, n_col = mask.sum(axis=1), mask.sum(axis=0)
+        sees_row = z2.sum(axis=1) > n_row + SIGNIFICANT * np.sqrt(2 * n_row)
+        sees_col = z2.sum(axis=0) > n_col + SIGNIFICANT * np.sqrt(2 * n_col)
+        und_v = ~(mask & sees_row[:, None]).any(axis=0)
+        und_u = ~(mask & sees_col[None, :]).any(axis=1)
+        if und_u.all() or und_v.all():              # nothing stands out: no component is singled out
+            und_u, und_v = np.zeros(u.size, bool), np.zeros(v.size, bool)
+    keep = mask & ~und_u[:, None] & ~und_v[None, :]
+    u, v, sig = _masked_als(a, keep, u * np.sqrt(sig), v * np.sqrt(sig), iterations, tol)
+    u, v = np.where(und_u, 0.0, u), np.where(und_v, 0.0, v)        # undetermined: 0, not a ratio of noises
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    out = (U[:, 0], Vt[0], 0.0) if nu == 0 or nv == 0 else (u / nu, v / nv, float(sig * nu * nv))
+    return out + ((und_u, und_v) if full else ())
+
+
+def _masked_als(a, mask, u, v, iterations, tol):
+    """Alternating least squares of ``u v^T`` on the entries in ``mask`` -> (u, v unit vectors, sigma)."""
+    m = mask.astype(float)
+    am = np.where(mask, a, 0.0)
     prev, total = np.inf, float(np.sum(am ** 2))
     for _ in range(iterations):
-        dv = m.T @ (u * u)
-        v = (am.T @ u) / np.maximum(dv + n2 / max(float(np.mean(v * v)), 1e-300), 1e-300)
-        du = m @ (v * v)
-        u = (am @ v) / np.maximum(du + n2 / max(float(np.mean(u * u)), 1e-300), 1e-300)
+        v = (am.T @ u) / np.maximum(m.T @ (u * u), 1e-300)
+        u = (am @ v) / np.maximum(m @ (v * v), 1e-300)
         res = float(np.sum((am - m * np.outer(u, v)) ** 2))
-        if prev - res <= tol * total:
+        if res <= 1e-30 * total or prev - res <= tol * res:
             break
         prev = res
-    und_v = dv * np.mean(v * v) < n2
-    und_u = du * np.mean(u * u) < n2
     nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-    out = (U[:, 0], Vt[0], 0.0) if nu == 0 or nv == 0 else (u / nu, v / nv, float(nu * nv))
-    return out + ((und_u, und_v) if full else ())
+    if nu == 0 or nv == 0:
+        return u, v, 0.0
+    return u / nu, v / nv, float(nu * nv)
 
 
 def _hz(lam, ks):

@@ -8,7 +8,7 @@ from modalid.identify.scaling import sign_diagnosis
 FLAG_TEXT = {"E": "peak cut by a band edge (damping and residues rest on part of the peak)",
              "S": "no driving point scales it reliably (near a node, or its residue poorly determined)",
              "W": "driving-point residue of the wrong sign: not mass-normalised",
-             "U": "shape undetermined at some points, shrunk to 0 (several runs: those points were measured only "
+             "U": "shape undetermined at some points, set to 0 (several runs: those points were measured only "
                   "against references near the mode's node; /modal extras mode_point_undetermined)"}
 
 
