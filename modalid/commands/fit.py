@@ -181,9 +181,9 @@ def load_runs(paths, points=None, flip_response_sign=False):
 
 
 def run(args):
-    from modalid.data import Provenance, RacketModel
+    from modalid.data import Provenance, RacketModel, Source
     from modalid.identify.pipeline import identify
-    from modalid.model.file import source, write_model
+    from modalid.model.file import write_model
     from modalid.identify.stabilization import AutoRule, Tolerances
 
     modes = _parse_modes(",".join(args.modes or ["auto"]))
@@ -208,7 +208,7 @@ def run(args):
         if isinstance(exc, ToolkitError):
             raise exc.at(file=files) from None
         raise
-    sources = [source("frf", p) for p in args.frf] + ([source("points", args.points)] if args.points else [])
+    sources = [Source.of("frf", p) for p in args.frf] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if args.bootstrap is not None:
         from modalid.identify.bootstrap import bootstrap_modes

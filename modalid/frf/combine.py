@@ -27,7 +27,8 @@ hits would have estimated for the same force spectra.
 
 - FRF kinds (receptance, mobility, accelerance) are exactly convertible,
   ``H (i w)^(d_to - d_from)`` in the e^{+i w t} convention: every run is
-  converted to the first run's kind (the coherence is unchanged).
+  converted to the first run's kind (:func:`modalid.synth.convert_frf`; the
+  coherence is unchanged).
 - Frequency lines: the runs must have the same line spacing on one grid; they
   are cut to the lines they have in common.  Different spacings are refused:
   interpolating an FRF between lines smears a lightly damped peak (a mode of
@@ -57,8 +58,9 @@ from typing import Any
 
 import numpy as np
 
+from modalid.data import FrfSet, HitLog
 from modalid.errors import InputError
-from modalid.frf.file import FRF_KINDS, FrfSet, HitLog
+from modalid.synth import convert_frf
 
 POINT_TOLERANCE_M = 1e-3
 _LINE_TOL = 1e-6          # relative tolerance on the line spacing and the grid offset (in lines)
@@ -132,16 +134,6 @@ class CombinedRuns:
                          f"{f', {r.kind} converted' if r.kind != s.frf_kind else ''})" for r in self.runs)
         dup = f"; {self.n_duplicates} FRF(s) measured in several runs, averaged" if self.n_duplicates else ""
         return f"{len(self.runs)} runs: {runs}; {n_o} output(s) x {n_i} input(s), {form}{dup}"
-
-
-def convert_kind(frequency_hz, frf, kind_from: str, kind_to: str) -> np.ndarray:
-    """FRFs (n_freq, ...) converted between kinds: ``H (i w)^(d_to - d_from)`` (e^{+i w t})."""
-    d = FRF_KINDS.index(kind_to) - FRF_KINDS.index(kind_from)
-    if d == 0:
-        return np.asarray(frf)
-    w = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
-    fac = (1j * w) ** d
-    return np.asarray(frf) * fac.reshape((-1,) + (1,) * (np.ndim(frf) - 1))
 
 
 def combine_runs(frf_sets, names=None) -> CombinedRuns:
@@ -308,7 +300,7 @@ def _orientation(sets) -> list:
 def _prepared(s: FrfSet, idx, kind: str, transpose: bool) -> FrfSet:
     """The run on the common lines, in ``kind``, transposed by reciprocity when asked."""
     f = np.asarray(s.frequency_hz)[idx]
-    H = convert_kind(f, np.asarray(s.frf)[idx], s.frf_kind, kind)
+    H = convert_frf(np.asarray(s.frf)[idx], f, s.frf_kind, kind)
     C = np.asarray(s.coherence)[idx]
     n = np.asarray(s.n_averaged)
     outs, ins = s.output_point_id, s.input_point_id

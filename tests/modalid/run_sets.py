@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.frf.file import FrfSet
-from modalid.identify.synth import synthesize_real, to_kind
+from modalid.data import FrfSet
+from modalid.synth import convert_frf, synthesize_real
 from racket_sets import RACKET, racket_points, rigid_residual, truth_modes
 
 ACCELEROMETERS = ((0.53, 0.115), (0.30, 0.0))
@@ -45,7 +45,7 @@ def run(outputs, inputs, noise=0.01, seed=1, modes=RACKET, df=0.5, fmax=1200.0, 
     rng = np.random.default_rng(seed)
     rms = np.sqrt(np.mean(np.abs(H) ** 2, axis=0, keepdims=True))
     H = H + noise * rms * (rng.standard_normal(H.shape) + 1j * rng.standard_normal(H.shape)) / np.sqrt(2)
-    H = to_kind(H, f, "accelerance", kind)
+    H = convert_frf(H, f, "accelerance", kind)
     outs, ins = list(outputs), list(inputs)
     if transpose:
         H, outs, ins = H.transpose(0, 2, 1), ins, outs
