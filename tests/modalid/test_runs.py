@@ -218,3 +218,63 @@ def test_fit_cli_with_several_runs(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"modalid: error: {p3}: measured along x") and "\n" not in err
     assert not out2.exists()
+
+
+def _uff(path, s, label="m/s^2", factor=1.0):
+    """The FRF set ``s`` as a UFF file of FRFs (58, function type 4), nodes = the point numbers, the numerator in
+    ``label`` (values divided by ``factor``, the label's SI value)."""
+    pyuff = pytest.importorskip("pyuff")
+    df = float(s.frequency_hz[1] - s.frequency_hz[0])
+    sets = [pyuff.prepare_58(func_type=4, rsp_node=int(out[1:]), rsp_dir=3, ref_node=int(inp[1:]), ref_dir=3,
+                             data=s.frf[:, o, i] / factor, x=s.frequency_hz, abscissa_spacing=1,
+                             abscissa_min=float(s.frequency_hz[0]), abscissa_inc=df, ordinate_spec_data_type=12,
+                             orddenom_spec_data_type=13, ordinate_axis_units_lab=label,
+                             orddenom_axis_units_lab="N", id1=f"H {out}/{inp}")
+            for o, out in enumerate(s.output_point_id) for i, inp in enumerate(s.input_point_id)]
+    pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+    return path
+
+
+def test_fit_cli_with_uff_runs_and_one_point_table(tmp_path, capsys):
+    from modalid.cli import main
+    from modalid.model.file import read_model
+    p1 = _uff(tmp_path / "acc_a.uff", run([A], ALL, seed=1, df=1.0))
+    p2 = _uff(tmp_path / "acc_b.uff", run([B], ALL, seed=2, df=1.0))
+    pts = tmp_path / "points.csv"
+    pts.write_text("point,x_m,y_m,region\n" + "".join(f"{p[1:]},{x},{y},{r}\n" for p, (x, y), r in
+                                                      zip(IDS, XY, REGION)))
+    out = tmp_path / "modes.h5"
+    rc = main(["fit", str(p1), str(p2), "--points", str(pts), "--band-hz", *map(str, BAND), "-o", str(out)])
+    o, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "poly-reference, 2 reference(s)" in o and "measured along z" not in o
+    m = read_model(out, require=("modal",))
+    assert m.modal.measured_direction == "z" and m.modal.mass_normalised
+    np.testing.assert_allclose(m.modal.natural_frequency_hz, TRUTH["frequency_hz"], rtol=3e-3)
+    scale = m.modal.extras["mode_scale_point"][0]
+    assert scale[0] == B[1:] and scale[1] == A[1:]        # each mode scaled from the run whose reference sees it
+
+
+def test_runs_in_different_units_are_converted_and_an_uncalibrated_run_is_refused(tmp_path, capsys):
+    from modalid.cli import main
+    from modalid.model.file import read_model
+    pts = tmp_path / "points.csv"
+    pts.write_text("point,x_m,y_m,region\n" + "".join(f"{p[1:]},{x},{y},{r}\n" for p, (x, y), r in
+                                                      zip(IDS, XY, REGION)))
+    p1 = _uff(tmp_path / "acc_a.uff", run([A], ALL, seed=1, df=1.0))
+    outs = {}
+    for name, label, factor in (("si", "m/s^2", 1.0), ("g", "g", 9.80665)):
+        p2 = _uff(tmp_path / f"acc_b_{name}.uff", run([B], ALL, seed=2, df=1.0), label=label, factor=factor)
+        out = tmp_path / f"modes_{name}.h5"
+        rc = main(["fit", str(p1), str(p2), "--points", str(pts), "--band-hz", *map(str, BAND), "-o", str(out)])
+        assert rc == 0, capsys.readouterr().err
+        outs[name] = read_model(out, require=("modal",)).modal
+    # the same modes to the precision of the files (UFF 58 ASCII: 5 decimals of the mantissa)
+    np.testing.assert_allclose(outs["g"].natural_frequency_hz, outs["si"].natural_frequency_hz, rtol=1e-5)
+    np.testing.assert_allclose(outs["g"].mode_shape, outs["si"].mode_shape, rtol=1e-3, atol=1e-3)
+    p3 = _uff(tmp_path / "acc_b_volts.uff", run([B], ALL, seed=2, df=1.0), label="V")
+    capsys.readouterr()
+    rc = main(["fit", str(p1), str(p3), "--points", str(pts), "--band-hz", *map(str, BAND), "-o",
+               str(tmp_path / "none.h5")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and str(p3) in err and "\n" not in err and not (tmp_path / "none.h5").exists()
