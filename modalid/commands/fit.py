@@ -148,17 +148,18 @@ def load_frf_set(path, points=None):
     return s
 
 
-def load_runs(paths, points=None, flip_response_sign=False):
-    """The FRF set of one file, or of several runs combined (:func:`modalid.frf.combine.combine_runs`).
-
-    Returns
-    -------
-    (FrfSet, CombinedRuns or None)   None for one file (fitted as it is)
-    """
+def load_runs(paths, points=None, flip_response_sign=False) -> list:
+    """The FRF sets of the files ``paths`` (:func:`load_frf_set`), every FRF times -1 with ``flip_response_sign``;
+    a file given twice is refused."""
     import dataclasses
+    from modalid.errors import InputError
     paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
-    sets = []
+    sets, seen = [], {}
     for path in paths:
+        key = Path(path).resolve()
+        if key in seen:
+            raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
+        seen[key] = path
         s = load_frf_set(path, points)
         if flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
             spectra = s.spectra
@@ -166,18 +167,7 @@ def load_runs(paths, points=None, flip_response_sign=False):
                 spectra = dataclasses.replace(spectra, response=-spectra.response)
             s = dataclasses.replace(s, frf=-s.frf, spectra=spectra)
         sets.append(s)
-    if len(sets) == 1:
-        return sets[0], None
-    from modalid.frf.combine import combine_runs
-    seen = {}
-    for path in paths:
-        key = Path(path).resolve()
-        if key in seen:
-            from modalid.errors import InputError
-            raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
-        seen[key] = path
-    combined = combine_runs(sets, [str(p) for p in paths])
-    return combined.frf_set, combined
+    return sets
 
 
 def run(args):
@@ -196,28 +186,27 @@ def run(args):
         from modalid.errors import InputError
         raise InputError(f"must be >= 0, got {args.blas_threads}", place="option --blas-threads")
     import numpy as np
-    frf_set, combined = load_runs(args.frf, args.points, args.flip_response_sign)
-    files = args.frf[0] if combined is None else " + ".join(args.frf)
-    try:
-        ident = identify(frf_set, args.band_hz, max_order=args.max_order, method=args.method, modes=modes,
-                         tolerances=tol, rule=rule, driving_points=args.driving_point,
-                         edge_margin=args.edge_margin, blas_threads_n=args.blas_threads or None,
-                         refine=not args.no_refine)
+    from modalid.identify.runs import identify_runs
+    sets = load_runs(args.frf, args.points, args.flip_response_sign)
+    files = " + ".join(args.frf)
+    fit_kw = dict(max_order=args.max_order, method=args.method, modes=modes, tolerances=tol, rule=rule,
+                  driving_points=args.driving_point, edge_margin=args.edge_margin,
+                  blas_threads_n=args.blas_threads or None, refine=not args.no_refine)
+    try:                # one file is fitted as it is; several are combined (docs/identification_runs.rst)
+        fitted = identify_runs(sets, args.band_hz, names=[str(p) for p in args.frf], **fit_kw)
     except Exception as exc:
         from modalid.errors import ToolkitError
         if isinstance(exc, ToolkitError):
             raise exc.at(file=files) from None
         raise
+    ident = fitted.ident
     sources = [Source.of("frf", p) for p in args.frf] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if args.bootstrap is not None:
         from modalid.identify.bootstrap import bootstrap_modes
 
         def again(s):       # the nominal fit's settings, on a resampled FRF set
-            return identify(s, args.band_hz, max_order=args.max_order, method=args.method, modes=modes,
-                            tolerances=tol, rule=rule, driving_points=args.driving_point,
-                            edge_margin=args.edge_margin, blas_threads_n=args.blas_threads or None,
-                            refine=not args.no_refine, progress=False)
+            return identify(s, args.band_hz, progress=False, **fit_kw)
         try:
             boot = bootstrap_modes(ident, args.bootstrap, seed=args.bootstrap_seed, refit=args.bootstrap_refit,
                                    identify_fn=again)
@@ -226,22 +215,12 @@ def run(args):
             if isinstance(exc, ToolkitError):
                 raise exc.at(file=files) from None
             raise
-    settings = dict(ident.settings, flip_response_sign=bool(args.flip_response_sign))
-    agreement = None
-    if combined is not None:
-        from modalid.identify.runs import run_agreement
-        agreement = run_agreement(ident, combined)
-        settings["runs"] = [r.describe() for r in combined.runs]
-        settings["runs_matrix"] = combined.describe()
+    settings = dict(ident.settings, flip_response_sign=bool(args.flip_response_sign), **fitted.settings())
     if boot is not None:
         settings["bootstrap"] = {"n_replicas": boot.replicas.n_replicas, "seed": boot.replicas.seed,
                                  "refit": boot.replicas.refit, "source": boot.replicas.source}
-    modal = ident.modal_model() if boot is None else boot.modal
-    if agreement is not None:
-        import dataclasses
-        modal = dataclasses.replace(modal, extras={**modal.extras, **agreement.extras()})
     model = RacketModel(name=args.name or Path(args.frf[0]).stem,
-                        modal=modal,
+                        modal=fitted.modal_model(None if boot is None else boot.modal),
                         provenance=Provenance(sources=tuple(sources), settings=settings,
                                               fit_quality={"fit_error_mean": float(np.nanmean(ident.fit_error)),
                                                            "fit_error_max": float(np.nanmax(ident.fit_error))}),
@@ -255,11 +234,7 @@ def run(args):
     else:
         written = []
         write_model(args.output, model)
-    if combined is not None:
-        print(combined.describe())
-    print(ident.format_table())
-    if agreement is not None:
-        print(agreement.format())
+    print(fitted.format())
     if boot is not None:
         from modalid.identify.bootstrap import format_replicas
         print(format_replicas(model.modal, boot))

@@ -102,6 +102,66 @@ class RunAgreement:
         return "\n".join(lines)
 
 
+@dataclass(frozen=True, eq=False)
+class RunsFit:
+    """One identification of several runs: the fit, the combined set and the runs' agreement.
+
+    Attributes
+    ----------
+    ident : Identification       the fit of ``combined.frf_set``
+    combined : CombinedRuns      from :func:`modalid.frf.combine.combine_runs`
+    agreement : RunAgreement or None   None for a single run
+    """
+
+    ident: Any
+    combined: Any
+    agreement: Any = None
+
+    def modal_model(self, modal=None):
+        """The ``/modal`` group (``modal``, default the fit's) with the agreement's extras."""
+        import dataclasses
+        modal = self.ident.modal_model() if modal is None else modal
+        if self.agreement is None:
+            return modal
+        return dataclasses.replace(modal, extras={**modal.extras, **self.agreement.extras()})
+
+    def settings(self) -> dict:
+        """Provenance settings: ``runs`` (each run's file, outputs, inputs, kind, transposed) and ``runs_matrix``."""
+        if len(self.combined.runs) < 2:
+            return {}
+        return {"runs": [r.describe() for r in self.combined.runs], "runs_matrix": self.combined.describe()}
+
+    def format(self) -> str:
+        """The combined set's line, the mode table and the agreement, as ``modalid fit RUN1 RUN2`` prints them."""
+        parts = [self.combined.describe()] if len(self.combined.runs) > 1 else []
+        parts.append(self.ident.format_table())
+        if self.agreement is not None:
+            parts.append(self.agreement.format())
+        return "\n".join(parts)
+
+
+def identify_runs(frf_sets, band_hz, names=None, **identify_kw) -> RunsFit:
+    """Fit several runs together: :func:`~modalid.frf.combine.combine_runs`, then
+    :func:`~modalid.identify.pipeline.identify` (keywords ``identify_kw``), then :func:`run_agreement`.
+
+    Parameters
+    ----------
+    frf_sets : sequence of FrfSet        the runs
+    band_hz : (float, float)             band [Hz]
+    names : sequence of str, optional    the runs' files (bookkeeping, refusals, provenance)
+
+    Returns
+    -------
+    RunsFit
+    """
+    from modalid.frf.combine import combine_runs
+    from modalid.identify.pipeline import identify
+    combined = combine_runs(frf_sets, names)
+    ident = identify(combined.frf_set, band_hz, **identify_kw)
+    agreement = run_agreement(ident, combined) if len(combined.runs) > 1 else None
+    return RunsFit(ident, combined, agreement)
+
+
 def run_agreement(ident, combined) -> RunAgreement:
     """Each run's shapes with the combined fit's poles and the agreement of the runs (module notes).
 

@@ -14,7 +14,7 @@ import pytest
 from modalid.errors import InputError
 from modalid.frf.combine import combine_runs
 from modalid.identify.pipeline import identify
-from modalid.identify.runs import run_agreement
+from modalid.identify.runs import identify_runs, run_agreement
 from modalid.identify.scaling import rank_one
 from run_sets import A, B, FACE, FRAME, check_union, run, truth
 
@@ -278,3 +278,15 @@ def test_runs_in_different_units_are_converted_and_an_uncalibrated_run_is_refuse
                str(tmp_path / "none.h5")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and str(p3) in err and "\n" not in err and not (tmp_path / "none.h5").exists()
+
+
+def test_identify_runs_is_the_library_call():
+    sets = [run([F_REF], FACE, seed=3), run([F_REF], FRAME + (F_REF, "P1", "P7"), seed=4)]
+    fitted = identify_runs(sets, BAND, names=["face.h5", "frame.h5"], progress=False)
+    check_union(fitted.ident, TRUTH, IDS)
+    mm = fitted.modal_model()
+    assert list(mm.extras["run_file"][0]) == ["face.h5", "frame.h5"]
+    assert mm.extras["run_pair_mac"][0].shape == (1, 6)
+    assert [r["file"] for r in fitted.settings()["runs"]] == ["face.h5", "frame.h5"]
+    one = identify_runs(sets[:1], BAND, progress=False)
+    assert one.agreement is None and one.settings() == {} and one.combined.frf_set is sets[0]
