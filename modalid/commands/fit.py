@@ -124,35 +124,12 @@ def _parse_modes(text):
     return vals
 
 
-def load_frf_set(path, points=None):
-    """FRF set from an .h5 FRF set or a UFF file; ``points`` (a points CSV) replaces the point table."""
-    import dataclasses
-
-    from modalid.errors import InputError
-    from modalid.inputs import input_file
-    path = input_file(path, "FRF set (HDF5) or UFF file")
-    from modalid.frf.hits import check_frf_values
-    if path.suffix.lower() in (".uff", ".unv", ".uf"):
-        from modalid.io.uff_frf import read_uff_frf_set
-        s = read_uff_frf_set(path, points=points)
-        check_frf_values(s, file=path)       # a corrupted line is refused, not fitted
-        return s
-    from modalid.frf.file import read_frf_set
-    s = read_frf_set(path)
-    check_frf_values(s, file=path)
-    if points is not None:
-        from modalid.io.points import read_points
-        table = read_points(points).require(list(s.output_point_id) + list(s.input_point_id), file=points)
-        s = dataclasses.replace(s, point_id=table.point_id, point_xy_m=table.point_xy_m,
-                                point_region=table.point_region)
-    return s
-
-
 def load_runs(paths, points=None, flip_response_sign=False) -> list:
-    """The FRF sets of the files ``paths`` (:func:`load_frf_set`), every FRF times -1 with ``flip_response_sign``;
-    a file given twice is refused."""
+    """The FRF sets of the files ``paths`` (:func:`modalid.io.lab.read_frf_input`), every FRF times -1 with
+    ``flip_response_sign``; a file given twice is refused."""
     import dataclasses
     from modalid.errors import InputError
+    from modalid.io.lab import read_frf_input
     paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
     sets, seen = [], {}
     for path in paths:
@@ -160,7 +137,7 @@ def load_runs(paths, points=None, flip_response_sign=False) -> list:
         if key in seen:
             raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
         seen[key] = path
-        s = load_frf_set(path, points)
+        s = read_frf_input(path, points)
         if flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
             spectra = s.spectra
             if spectra is not None:

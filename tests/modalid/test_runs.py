@@ -185,7 +185,7 @@ def test_rank_one_of_a_masked_matrix():
 
 
 def test_the_measured_mask_survives_a_file_round_trip(tmp_path):
-    from modalid.frf.file import read_frf_set, write_frf_set
+    from modalid.io.frf_set import read_frf_set, write_frf_set
     c = combine_runs([run([A], FACE + (A, "P19"), seed=5), run([B], FRAME + (B, "P1"), seed=6)])
     back = read_frf_set(write_frf_set(tmp_path / "runs.h5", c.frf_set))
     assert not back.complete
@@ -195,7 +195,7 @@ def test_the_measured_mask_survives_a_file_round_trip(tmp_path):
 
 def test_fit_cli_with_several_runs(tmp_path, capsys):
     from modalid.cli import main
-    from modalid.frf.file import write_frf_set
+    from modalid.io.frf_set import write_frf_set
     from modalid.model.file import read_model
     p1 = write_frf_set(tmp_path / "face.h5", run([F_REF], FACE, seed=3))
     p2 = write_frf_set(tmp_path / "frame.h5", run([F_REF], FRAME + (F_REF, "P1", "P7"), seed=4))
