@@ -19,8 +19,9 @@ For runs a and b sharing the points S, mode k:
   (Allemang & Brown 1982), given where S holds at least two points;
 - whether a run *sees* mode k: the RMS of its modal residues ``Re r_oik``
   is at least ``SEEN_SNR`` (5) times their median standard error (a run whose
-  references all sit on the mode's node has residues of noise, ratio ~1): the
-  agreement with a run that does not see a mode is not judged;
+  references all sit on the mode's node has residues of noise, ratio ~1) and
+  at least ``VISIBLE`` (1e-3) of the largest run's RMS: the agreement with a
+  run that does not see a mode is not judged;
 - the scale ratio ``s_k = |phi_a^T phi_b| / phi_b^T phi_b`` over S (1 when the
   two runs' mass normalisations agree), given where both runs are
   mass-normalised reliably by driving points of their own (nan otherwise: a
@@ -43,7 +44,7 @@ import numpy as np
 
 from modalid.errors import PhysicsWarning
 from modalid.identify.residues import lsfd, real_shapes
-from modalid.identify.scaling import modal_residues
+from modalid.identify.scaling import VISIBLE, modal_residues
 
 SEEN_SNR = 5.0
 
@@ -183,6 +184,7 @@ def run_agreement(ident, combined) -> RunAgreement:
     lower, upper = bool(ident.settings.get("lower_residual", True)), bool(ident.settings.get("upper_residual", True))
     ids, shapes, scaled = [], [], np.zeros((len(combined.runs), m), dtype=bool)
     seen = np.zeros((len(combined.runs), m), dtype=bool)
+    rms = np.zeros((len(combined.runs), m))
     lines = np.isin(combined.frf_set.frequency_hz, f)      # every run holds the combined set's lines, in order
     for n, run in enumerate(combined.runs):
         s = run.frf_set
@@ -194,11 +196,13 @@ def run_agreement(ident, combined) -> RunAgreement:
                              residue_stderr=fit.residue_stderr[:, :, :m], warn=False)
         rr = modal_residues(fit.residues[:, :, :m], ident.poles).real.reshape(-1, m)
         se = (2 * np.abs(np.asarray(ident.poles).imag) * fit.residue_stderr[:, :, :m].imag).reshape(-1, m)
-        seen[n] = np.sqrt(np.mean(rr ** 2, axis=0)) >= SEEN_SNR * np.maximum(np.median(se, axis=0), 1e-300)
+        rms[n] = np.sqrt(np.mean(rr ** 2, axis=0))
+        seen[n] = rms[n] >= SEEN_SNR * np.maximum(np.median(se, axis=0), 1e-300)
         ids.append(tuple(rm.point_id))
         shapes.append(np.asarray(rm.shape))
         if rm.driving_points:           # mass-normalised by its own driving points, reliably (not near a node)
             scaled[n] = np.asarray(rm.mode_scaled, dtype=bool) & np.asarray(rm.scale_reliable, dtype=bool)
+    seen &= rms >= VISIBLE * rms.max(axis=0, keepdims=True)     # noise-free data: round-off is no mode
     pairs, shared, macs, ratios = [], [], [], []
     for a in range(len(ids)):
         for b in range(a + 1, len(ids)):

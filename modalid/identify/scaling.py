@@ -58,6 +58,7 @@ from modalid.errors import FitError, PhysicsWarning
 MIN_SHARE = 0.1
 MAX_ERROR = 0.1
 SIGNIFICANT = 3.0        # a row of a masked rank-one fit sees a mode beyond 3 sigma of a chi-square of noise
+VISIBLE = 1e-3           # ... and with an RMS of at least this fraction of the largest row's
 
 
 def modal_residues(residues, poles):
@@ -216,7 +217,9 @@ def rank_one(a, mask=None, noise=None, iterations=2000, tol=1e-9, full=False):
     of the matrix with the unmasked entries 0, after a test of what the data
     determine.  A row *sees* the component when its entries stand out of their
     noise, ``chi2_o = sum_i (a_oi / s_oi)^2 > n_o + 3 sqrt(2 n_o)`` (the 3-sigma
-    bound of a chi-square of ``n_o`` entries of pure noise), a column likewise;
+    bound of a chi-square of ``n_o`` entries of pure noise), and its RMS is at
+    least ``VISIBLE`` (1e-3) of the largest row's (noise-free data: the
+    standard errors are those of round-off and leakage), a column likewise;
     a column none of whose measured rows sees it (a point measured only against
     references on a node of the mode: its value would be a ratio of noises) is
     undetermined and set to 0, a row likewise; the others are fitted on the
@@ -244,8 +247,12 @@ def rank_one(a, mask=None, noise=None, iterations=2000, tol=1e-9, full=False):
     if np.all(se > 0):
         z2 = np.where(mask, (a / se) ** 2, 0.0)
         n_row, n_col = mask.sum(axis=1), mask.sum(axis=0)
-        sees_row = z2.sum(axis=1) > n_row + SIGNIFICANT * np.sqrt(2 * n_row)
-        sees_col = z2.sum(axis=0) > n_col + SIGNIFICANT * np.sqrt(2 * n_col)
+        a2 = np.where(mask, a, 0.0) ** 2
+        rms_row, rms_col = np.sqrt(a2.sum(axis=1) / n_row), np.sqrt(a2.sum(axis=0) / n_col)
+        sees_row = ((z2.sum(axis=1) > n_row + SIGNIFICANT * np.sqrt(2 * n_row))
+                    & (rms_row >= VISIBLE * rms_row.max()))
+        sees_col = ((z2.sum(axis=0) > n_col + SIGNIFICANT * np.sqrt(2 * n_col))
+                    & (rms_col >= VISIBLE * rms_col.max()))
         und_v = ~(mask & sees_row[:, None]).any(axis=0)
         und_u = ~(mask & sees_col[None, :]).any(axis=1)
         if und_u.all() or und_v.all():              # nothing stands out: no component is singled out

@@ -290,3 +290,39 @@ def test_identify_runs_is_the_library_call():
     assert [r["file"] for r in fitted.settings()["runs"]] == ["face.h5", "frame.h5"]
     one = identify_runs(sets[:1], BAND, progress=False)
     assert one.agreement is None and one.settings() == {} and one.combined.frf_set is sets[0]
+
+
+def test_two_hammer_tests_on_two_days_through_frf_and_fit(tmp_path, capsys):
+    # time records (modalid.simulate, hammer_truth's 3 modes): day 1 the accelerometer at point 6 (on the torsion's
+    # node line), every point hit; day 2 the accelerometer at 4, points 3-5 hit
+    from hammer_truth import FS, POINTS, REGION, RIGID, TRUTH as HT, XY as HXY
+    from modalid.cli import main
+    from modalid.io.table import write_table
+    from modalid.io.timecsv import write_time_csv
+    from modalid.model.file import read_model
+    from modalid.simulate import simulate_campaign
+    pts = tmp_path / "points.csv"
+    write_table(pts, {"point": list(POINTS), "x_m": HXY[:, 0], "y_m": HXY[:, 1], "region": list(REGION)})
+    for n, (hit, acc) in enumerate([(POINTS, "6"), (("3", "4", "5"), "4")]):
+        write_time_csv(tmp_path / f"day{n + 1}.csv", simulate_campaign(HT, RIGID, hit, [acc], 2, seed=n + 1,
+                                                                        sample_rate_hz=FS, n_samples=8192,
+                                                                        response_noise=0.005))
+        assert main(["frf", str(tmp_path / f"day{n + 1}.csv"), "--points", str(pts), "-o",
+                     str(tmp_path / f"day{n + 1}.h5")]) == 0
+    out = tmp_path / "modes.h5"
+    rc = main(["fit", str(tmp_path / "day1.h5"), str(tmp_path / "day2.h5"), "--band-hz", "100", "900", "-o", str(out)])
+    o, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "not in " + str(tmp_path / "day1.h5") in o           # day 1 does not see the torsion
+    m = read_model(out, require=("modal",)).modal
+    np.testing.assert_allclose(m.natural_frequency_hz, HT.natural_frequency_hz, rtol=3e-3)
+    assert m.mass_normalised and list(m.extras["mode_scale_reliable"][0]) == [1, 1, 1]
+    ref = HT.mode_shape[[list(HT.point_id).index(p) for p in m.point_id]]
+    np.testing.assert_allclose(np.abs(np.sum(m.mode_shape * ref, 0) / np.sum(ref * ref, 0)), 1.0, atol=0.1)
+    from modalid.identify.metrics import mac
+    assert np.all(np.diag(mac(m.mode_shape, ref)) > 0.98)
+    und = m.extras["mode_point_undetermined"][0].astype(bool)
+    # points 1 and 2 were measured only against point 6, on the torsion's node line: undetermined, 0; point 6 itself
+    # is determined (its FRFs with 3-5 show no torsion: ~0)
+    assert {m.point_id[i] for i in np.flatnonzero(und[:, 1])} == {"1", "2"}
+    assert abs(m.mode_shape[m.point_id.index("6"), 1]) < 0.02 * np.abs(m.mode_shape[:, 1]).max()
