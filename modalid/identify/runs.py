@@ -45,6 +45,7 @@ import numpy as np
 from modalid.errors import PhysicsWarning
 from modalid.identify.residues import lsfd, real_shapes
 from modalid.identify.scaling import VISIBLE, modal_residues
+from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
 
 SEEN_SNR = 5.0
 
@@ -159,22 +160,30 @@ def identify_runs(frf_sets, band_hz, names=None, **identify_kw) -> RunsFit:
     from modalid.identify.pipeline import identify
     combined = combine_runs(frf_sets, names)
     ident = identify(combined.frf_set, band_hz, **identify_kw)
-    agreement = run_agreement(ident, combined) if len(combined.runs) > 1 else None
+    threads = identify_kw.get("blas_threads_n", DEFAULT_BLAS_THREADS)
+    agreement = run_agreement(ident, combined, blas_threads_n=threads) if len(combined.runs) > 1 else None
     return RunsFit(ident, combined, agreement)
 
 
-def run_agreement(ident, combined) -> RunAgreement:
+def run_agreement(ident, combined, blas_threads_n: int | None = DEFAULT_BLAS_THREADS) -> RunAgreement:
     """Each run's shapes with the combined fit's poles and the agreement of the runs (module notes).
 
     Parameters
     ----------
     ident : Identification     the fit of ``combined.frf_set``
     combined : CombinedRuns    from :func:`modalid.frf.combine.combine_runs`
+    blas_threads_n : int or None  BLAS threads (default 1, as :func:`~modalid.identify.pipeline.identify`:
+                                  the matrices are small; None: the libraries' default)
 
     Returns
     -------
     RunAgreement
     """
+    with blas_threads(blas_threads_n):
+        return _run_agreement(ident, combined)
+
+
+def _run_agreement(ident, combined) -> RunAgreement:
     from modalid.identify.pipeline import as_accelerance
     rf = ident.residue_fit
     f = rf.frequency_hz
