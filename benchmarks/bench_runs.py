@@ -1,6 +1,6 @@
 """Benchmark: a fit of several runs (``modalid fit RUN1 RUN2``) against the fit of one run, in the same process.
 
-The runs of ``tests/modalid/run_sets.py`` (the tests' racket, 6 modes, 1 % noise, 2400 lines, band
+The runs of ``tests/support/run_sets.py`` (the tests' racket, 6 modes, 1 % noise, 2400 lines, band
 60-1150 Hz, default settings): the baseline is one run (one accelerometer, 26 points hit); against it
 
 - ``two references``: two runs with the same 26 points, two accelerometers (a complete 2 x 26 matrix:
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "modalid"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))          # the repository: tests.support
 
 BAND = (60.0, 1150.0)
 
@@ -48,7 +48,7 @@ def main(argv=None):
     from modalid.frf.combine import combine_runs
     from modalid.identify.pipeline import identify
     from modalid.identify.runs import identify_runs
-    from run_sets import A, B, FACE, FRAME, run, truth
+    from tests.support.run_sets import A, B, FACE, FRAME, run, truth
     ids = tuple(truth()[0])
     cases = {
         "one run (baseline)": [run([A], ids, seed=1)],
