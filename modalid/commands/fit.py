@@ -1,12 +1,19 @@
 """Fit modes to FRFs: poles, stabilisation, automatic selection, mass-normalised shapes.
 
-``modalid fit FRF.h5|FRF.uff [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
+``modalid fit FRF.h5|FRF.uff [RUN2 ...] [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
 [--modes auto|F1,F2,...] [--method plscf|lsce] [--plots DIR] [--bootstrap N [--bootstrap-seed S]
 [--bootstrap-refit local|full]] -o MODES.h5``
 
 ``--bootstrap N`` refits N resamples of the accepted hits (or, without per-hit
 spectra, N draws from the covariance of the fit) and stores the replicas in
 /modal/replicas (:mod:`modalid.identify.bootstrap`, docs/uncertainty.rst).
+
+Several FRF files (runs: face and frame, two accelerometer positions, hammer
+and shaker) are fitted together (:mod:`modalid.frf.combine`): one set of poles
+for every FRF of every run, one set of shapes over the union of the points,
+scaled from every driving point, and the runs' agreement at the points they
+share is printed and stored (:mod:`modalid.identify.runs`,
+docs/identification_runs.rst).
 
 Writes a partial racket model file with the ``/modal`` group only (join it
 with ``modalid build --modes MODES.h5``) and prints the mode table (frequency,
@@ -36,8 +43,11 @@ _RULE = AutoRule()
 
 
 def configure(p):
-    p.add_argument("frf", metavar="FRF.h5|FRF.uff", help="FRF set (from 'modalid frf') or a UFF file of FRFs (58)")
-    p.add_argument("--points", metavar="POINTS.csv", help="point table point,x_m,y_m,region (replaces the file's)")
+    p.add_argument("frf", metavar="FRF.h5|FRF.uff", nargs="+",
+                   help="FRF set (from 'modalid frf') or a UFF file of FRFs (58); several: runs fitted together "
+                        "(one set of poles and shapes)")
+    p.add_argument("--points", metavar="POINTS.csv",
+                   help="point table point,x_m,y_m,region (replaces the file's; every run's)")
     p.add_argument("--band-hz", nargs=2, type=float, required=True, metavar=("FMIN", "FMAX"), help="band to fit [Hz]")
     p.add_argument("--max-order", type=int, default=DEFAULT_MAX_ORDER, metavar="N",
                    help=f"highest model order in pole pairs (default {DEFAULT_MAX_ORDER})")
@@ -114,10 +124,32 @@ def _parse_modes(text):
     return vals
 
 
+def load_runs(paths, points=None, flip_response_sign=False) -> list:
+    """The FRF sets of the files ``paths`` (:func:`modalid.io.lab.read_frf_input`), every FRF times -1 with
+    ``flip_response_sign``; a file given twice is refused."""
+    import dataclasses
+    from modalid.errors import InputError
+    from modalid.io.lab import read_frf_input
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    sets, seen = [], {}
+    for path in paths:
+        key = Path(path).resolve()
+        if key in seen:
+            raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
+        seen[key] = path
+        s = read_frf_input(path, points)
+        if flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
+            spectra = s.spectra
+            if spectra is not None:
+                spectra = dataclasses.replace(spectra, response=-spectra.response)
+            s = dataclasses.replace(s, frf=-s.frf, spectra=spectra)
+        sets.append(s)
+    return sets
+
+
 def run(args):
     from modalid.data import Provenance, RacketModel, Source
     from modalid.identify.pipeline import identify
-    from modalid.io.lab import read_frf_input
     from modalid.model.file import write_model
     from modalid.identify.stabilization import AutoRule, Tolerances
 
@@ -130,50 +162,45 @@ def run(args):
     if args.blas_threads < 0:
         from modalid.errors import InputError
         raise InputError(f"must be >= 0, got {args.blas_threads}", place="option --blas-threads")
-    frf_set = read_frf_input(args.frf, args.points)
-    if args.flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
-        import dataclasses
-        spectra = frf_set.spectra
-        if spectra is not None:
-            spectra = dataclasses.replace(spectra, response=-spectra.response)
-        frf_set = dataclasses.replace(frf_set, frf=-frf_set.frf, spectra=spectra)
-    try:
-        ident = identify(frf_set, args.band_hz, max_order=args.max_order, method=args.method, modes=modes,
-                         tolerances=tol, rule=rule, driving_points=args.driving_point,
-                         edge_margin=args.edge_margin, blas_threads_n=args.blas_threads or None,
-                         refine=not args.no_refine)
+    import numpy as np
+    from modalid.identify.runs import identify_runs
+    sets = load_runs(args.frf, args.points, args.flip_response_sign)
+    files = " + ".join(args.frf)
+    fit_kw = dict(max_order=args.max_order, method=args.method, modes=modes, tolerances=tol, rule=rule,
+                  driving_points=args.driving_point, edge_margin=args.edge_margin,
+                  blas_threads_n=args.blas_threads or None, refine=not args.no_refine)
+    try:                # one file is fitted as it is; several are combined (docs/identification_runs.rst)
+        fitted = identify_runs(sets, args.band_hz, names=[str(p) for p in args.frf], **fit_kw)
     except Exception as exc:
         from modalid.errors import ToolkitError
         if isinstance(exc, ToolkitError):
-            raise exc.at(file=args.frf) from None
+            raise exc.at(file=files) from None
         raise
-    sources = [Source.of("frf", args.frf)] + ([Source.of("points", args.points)] if args.points else [])
+    ident = fitted.ident
+    sources = [Source.of("frf", p) for p in args.frf] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if args.bootstrap is not None:
         from modalid.identify.bootstrap import bootstrap_modes
 
         def again(s):       # the nominal fit's settings, on a resampled FRF set
-            return identify(s, args.band_hz, max_order=args.max_order, method=args.method, modes=modes,
-                            tolerances=tol, rule=rule, driving_points=args.driving_point,
-                            edge_margin=args.edge_margin, blas_threads_n=args.blas_threads or None,
-                            refine=not args.no_refine, progress=False)
+            return identify(s, args.band_hz, progress=False, **fit_kw)
         try:
             boot = bootstrap_modes(ident, args.bootstrap, seed=args.bootstrap_seed, refit=args.bootstrap_refit,
                                    identify_fn=again)
         except Exception as exc:
             from modalid.errors import ToolkitError
             if isinstance(exc, ToolkitError):
-                raise exc.at(file=args.frf) from None
+                raise exc.at(file=files) from None
             raise
-    settings = dict(ident.settings, flip_response_sign=bool(args.flip_response_sign))
+    settings = dict(ident.settings, flip_response_sign=bool(args.flip_response_sign), **fitted.settings())
     if boot is not None:
         settings["bootstrap"] = {"n_replicas": boot.replicas.n_replicas, "seed": boot.replicas.seed,
                                  "refit": boot.replicas.refit, "source": boot.replicas.source}
-    model = RacketModel(name=args.name or Path(args.frf).stem,
-                        modal=ident.modal_model() if boot is None else boot.modal,
+    model = RacketModel(name=args.name or Path(args.frf[0]).stem,
+                        modal=fitted.modal_model(None if boot is None else boot.modal),
                         provenance=Provenance(sources=tuple(sources), settings=settings,
-                                              fit_quality={"fit_error_mean": float(ident.fit_error.mean()),
-                                                           "fit_error_max": float(ident.fit_error.max())}),
+                                              fit_quality={"fit_error_mean": float(np.nanmean(ident.fit_error)),
+                                                           "fit_error_max": float(np.nanmax(ident.fit_error))}),
                         modal_replicas=None if boot is None else boot.replicas)
     if args.plots:
         from modalid.outputs import OutputSet
@@ -192,7 +219,7 @@ def run(args):
     else:
         written = []
         write_model(args.output, model)
-    print(ident.format_table())
+    print(fitted.format())
     if boot is not None:
         from modalid.identify.bootstrap import format_replicas
         print(format_replicas(model.modal, boot))

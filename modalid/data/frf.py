@@ -109,6 +109,8 @@ class FrfSet:
     measured_direction : "x" | "y" | "z" | "none"   axis of the hammer and the sensors (the FRFs are
                          along its + direction); "none" when the records do not say
     spectra : HitSpectra or None  per-hit DFTs (schema v2; None for imported FRFs and v1 files)
+    measured : ndarray of bool (n_outputs, n_inputs) or None   which FRFs were measured (None: all); an
+               FRF not measured (several runs combined, :mod:`modalid.frf.combine`) is 0 with coherence 0
     """
 
     frequency_hz: Any
@@ -126,6 +128,7 @@ class FrfSet:
     n_averaged: Any = None
     measured_direction: str = "none"
     spectra: HitSpectra | None = None
+    measured: Any = None
 
     def __post_init__(self):
         if self.measured_direction not in DIRECTIONS:
@@ -160,6 +163,12 @@ class FrfSet:
         if self.n_averaged is None:
             object.__setattr__(self, "n_averaged", np.ones((len(outs), len(ins)), dtype=int))
         frozen_array(self, "n_averaged", (len(outs), len(ins)), dtype=int)
+        if self.measured is not None:
+            meas = frozen_array(self, "measured", (len(outs), len(ins)), dtype=bool)
+            if not (meas.any(axis=0).all() and meas.any(axis=1).all()):
+                raise ValidationError("every output and every input needs a measured FRF", place="field 'measured'")
+            if meas.all():
+                object.__setattr__(self, "measured", None)
         sp = self.spectra
         if sp is not None:
             if not isinstance(sp, HitSpectra):
@@ -171,6 +180,18 @@ class FrfSet:
                               or sp.hit_row.min() < 0 or sp.hit_row.max() >= len(self.hits.hit)):
                 raise ValidationError("per-hit spectra point outside the inputs or the hit log",
                                       place="group hits/spectra")
+
+    @property
+    def complete(self) -> bool:
+        """Every FRF of the output x input matrix measured."""
+        return self.measured is None
+
+    @property
+    def measured_mask(self) -> np.ndarray:
+        """(n_outputs, n_inputs) bool: which FRFs were measured."""
+        if self.measured is None:
+            return np.ones(self.frf.shape[1:], dtype=bool)
+        return np.asarray(self.measured, dtype=bool)
 
     @property
     def omega_rad_per_s(self) -> np.ndarray:
