@@ -2,7 +2,7 @@
 impulse and deformation (docs/equations.rst §2-4, seed eqs. 1-3).
 
 The ball + string bed is a nonlinear spring of restoring-force law F_GB(x)
-(:mod:`modalid.laws`).  Kawazoe replaces the impact by an equivalent linear
+(:mod:`modalid.physics.laws`).  Kawazoe replaces the impact by an equivalent linear
 spring of stiffness K_GB acting for half a period on the two-mass system
 (m_B, M_r); eq. 1 relates the mean force to K_GB, eq. 2 (the fitted law,
 written as F_GB = f(K_GB) with K = dF/dx) closes the system.
@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.laws import LAWS, contact_stiffness_exponential, contact_stiffness_root
-from modalid.laws import contact_stiffness as laws_contact_stiffness
+from modalid.physics.laws import LAWS, contact_stiffness_exponential, contact_stiffness_root
+from modalid.physics.laws import contact_stiffness as laws_contact_stiffness
 
 
 def approach_speed(ball_speed_m_per_s, racket_speed_m_per_s):
@@ -99,12 +99,12 @@ def contact_constant(approach_speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg
 
 
 #: K_GB [N/m] of the exponential spring, closed form (seed eqs. 1-2; see
-#: :func:`modalid.laws.contact_stiffness_exponential`).
+#: :func:`modalid.physics.laws.contact_stiffness_exponential`).
 stiffness_exponential = contact_stiffness_exponential
 
 
 #: K_GB [N/m] solving seed eqs. 1-2 for any restoring-force law (vectorised Illinois
-#: root solve; see :func:`modalid.laws.contact_stiffness_root`, shared with the
+#: root solve; see :func:`modalid.physics.laws.contact_stiffness_root`, shared with the
 #: string-bed fit of :mod:`modalid.stringbed.fit`).
 stiffness_root = contact_stiffness_root
 
@@ -120,7 +120,7 @@ def contact_stiffness(C, stringbed):
 
     Notes
     -----
-    :func:`modalid.laws.contact_stiffness`, the solver the string-bed fit uses too.
+    :func:`modalid.physics.laws.contact_stiffness`, the solver the string-bed fit uses too.
     """
     return laws_contact_stiffness(stringbed.law, stringbed.params, C)
 

@@ -36,8 +36,8 @@ from impact import contact, massprops, restitution, shape_error, stability, swin
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
-from modalid.laws import LAWS
-from modalid.laws import contact_stiffness as _laws_contact_stiffness
+from modalid.physics.laws import LAWS
+from modalid.physics.laws import contact_stiffness as _laws_contact_stiffness
 from modalid.replicas import check_confidence, percentile_interval
 
 #: columns that carry an interval (those the replicas move); the issue's five first
@@ -133,7 +133,7 @@ def _stacked_params(beds, which):
 
 def _stiffness(law, params, C):
     """K_GB (R, n) for replica-wise parameters (R, 1): closed forms broadcast, a root solve per element."""
-    from modalid.laws import _CLOSED_FORMS
+    from modalid.physics.laws import _CLOSED_FORMS
     if law in _CLOSED_FORMS:
         return _laws_contact_stiffness(law, params, C)
     flat = {k: np.broadcast_to(v, C.shape).ravel() for k, v in params.items()}

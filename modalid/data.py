@@ -17,7 +17,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from modalid.errors import ValidationError
-from modalid.laws import DAMPINGS, LAWS
+from modalid.physics.laws import DAMPINGS, LAWS
 
 # --------------------------------------------------------------------------- helpers
 
@@ -325,15 +325,15 @@ class DynamicLaw:
     """The dynamic string-bed law of the time domain: a restoring force plus a hysteresis term.
 
     F = max(0, F_el(x) + F_h(x, x')) while the ball touches the strings
-    (:func:`modalid.laws.dynamic_force`; docs/stringbed_dynamic.rst), fitted so that
+    (:func:`modalid.physics.laws.dynamic_force`; docs/stringbed_dynamic.rst), fitted so that
     integrating the ball against the clamped bed reproduces the COR tests' rebound
     speeds and contact times (:func:`modalid.stringbed.dynamic.fit_dynamic_law`).
 
     Attributes
     ----------
-    elastic_law : str            a name in :data:`modalid.laws.LAWS`
+    elastic_law : str            a name in :data:`modalid.physics.laws.LAWS`
     elastic_params : dict        its parameters (e.g. alpha_n [N], beta_per_m [1/m])
-    damping_law : str            a name in :data:`modalid.laws.DAMPINGS`
+    damping_law : str            a name in :data:`modalid.physics.laws.DAMPINGS`
     damping_params : dict        its parameters (damping_s_per_m [s/m], damping_n_s_per_m [N s/m], ...)
     ball_mass_kg : float         ball of the tests it was fitted to [kg]
     standard_errors : dict       name -> standard error (names of both parameter sets)
@@ -399,8 +399,8 @@ class DynamicLaw:
         return f"{self.elastic_law} + {self.damping_law}"
 
     def force(self, x_m, rate_m_per_s):
-        """(F, F_el, F_el + F_h) [N] at deformation x [m] and rate x' [m/s] (:func:`modalid.laws.dynamic_force`)."""
-        from modalid.laws import dynamic_force
+        """(F, F_el, F_el + F_h) [N] at deformation x [m] and rate x' [m/s] (:func:`modalid.physics.laws.dynamic_force`)."""
+        from modalid.physics.laws import dynamic_force
         return dynamic_force(x_m, rate_m_per_s, self.elastic_law, self.elastic_params, self.damping_law,
                              self.damping_params)
 
@@ -411,7 +411,7 @@ class StringBed:
 
     Attributes
     ----------
-    law : str                   a name in :data:`modalid.laws.LAWS`
+    law : str                   a name in :data:`modalid.physics.laws.LAWS`
     params : dict               the law's parameters (e.g. alpha_n [N], beta_per_m [1/m])
     e_bg_model : str            "constant" or "linear"
     e_bg_intercept : float      e_BG = intercept + slope * speed

@@ -19,7 +19,7 @@ times.
 
 Contact force (Hunt & Crossley type)
 ------------------------------------
-The elastic part is the string bed's fitted law F_el(x) (:mod:`modalid.laws`;
+The elastic part is the string bed's fitted law F_el(x) (:mod:`modalid.physics.laws`;
 the default exponential spring F_el = alpha (exp(beta x) - 1)).  Energy is lost
 through a damping term proportional to the elastic force,
 
@@ -60,8 +60,8 @@ import numpy as np
 
 from dataclasses import dataclass, field
 
-from modalid.laws import LAWS
-from modalid.stringbed.dynamic import hunt_crossley_number
+from modalid.physics.laws import LAWS
+from modalid.physics.laws import hunt_crossley_number
 
 from impact.timedomain.integrate import DEFAULT_STEPS_PER_CONTACT, ImpactBatch, integrate
 
@@ -74,8 +74,8 @@ class ContactLaw:
 
     Attributes
     ----------
-    law, params : the restoring force F_el (:data:`modalid.laws.LAWS`)
-    damping_law, damping_params : the hysteresis term (:data:`modalid.laws.DAMPINGS`); for the
+    law, params : the restoring force F_el (:data:`modalid.physics.laws.LAWS`)
+    damping_law, damping_params : the hysteresis term (:data:`modalid.physics.laws.DAMPINGS`); for the
         fallback "hunt_crossley" with the coefficient calibrated per impact (empty params)
     dynamic : bool  True: the string bed's dynamic law; False: the fallback
     """

@@ -9,7 +9,7 @@ separation event.  The model of one row (see :mod:`impact.timedomain.model` and
     r'' = -k * r - d * r' + g F,         (racket: rigid body + modes)
     u'' = -F / m_B,                      (ball, u along z toward the racket)
     x = u - c . r,   x' = u' - c . r'    (deformation of ball + strings)
-    F = max(0, F_el(x) + F_h(x, x'))  in contact, else 0   (modalid.laws.dynamic_force)
+    F = max(0, F_el(x) + F_h(x, x'))  in contact, else 0   (modalid.physics.laws.dynamic_force)
 
 with F_h the hysteresis term of the string bed's dynamic law (Hunt-Crossley
 c F_el x', Kelvin-Voigt d x', or d (x/x_ref)^n x'; docs/stringbed_dynamic.rst),
@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from modalid.laws import DAMPINGS, LAWS
+from modalid.physics.laws import DAMPINGS, LAWS
 
 DEFAULT_STEPS_PER_CONTACT = 120
 MAX_CONTACT_FACTOR = 40      # give up after 40 estimated contact times
@@ -62,9 +62,9 @@ class ImpactBatch:
     damping_s_per_m : ndarray (n,)  Hunt-Crossley coefficient c_h [s/m] (``damping_law`` "hunt_crossley")
     step_s : ndarray (n,)           step size h [s]
     ball_mass_kg : float
-    law : str                       name in :data:`modalid.laws.LAWS`
+    law : str                       name in :data:`modalid.physics.laws.LAWS`
     params : dict                   the law's parameters
-    damping_law : str               name in :data:`modalid.laws.DAMPINGS`
+    damping_law : str               name in :data:`modalid.physics.laws.DAMPINGS`
     damping_params : dict           its parameters (scalars), except "hunt_crossley", whose
                                     coefficient is the per-impact ``damping_s_per_m``
     """
@@ -94,7 +94,7 @@ def contact_force(x, xd, law_force, params, damping_force, damping_params):
 
     F = max(0, F_el(x) + F_h(x, x', F_el)) in contact (x > 0), else 0; the
     unclamped F_el + F_h is what the separation event watches.  Every law of
-    :mod:`modalid.laws` has F_el(0) = 0, so F_el(max(x, 0)) is 0 out of contact.
+    :mod:`modalid.physics.laws` has F_el(0) = 0, so F_el(max(x, 0)) is 0 out of contact.
     """
     xp = np.maximum(x, 0.0)
     fel = law_force(xp, **params)

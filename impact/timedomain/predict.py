@@ -243,7 +243,7 @@ def outcomes(batch: ImpactBatch, res: dict, info: dict, stringbed) -> dict:
     q, qd = pos[:, N_RIGID:], vel[:, N_RIGID:]
     modal_e = 0.5 * (qd * qd + w2[None, :] * q * q)
     e1 = modal_e.sum(axis=1)
-    from modalid.laws import LAWS
+    from modalid.physics.laws import LAWS
     law = LAWS[batch.law]
     e_h = res["hysteresis_energy_j"]
     # strain energy left in the bed when the strings let go of the ball first: lost to the ball, the bed's loss

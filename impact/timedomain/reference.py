@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.laws import DAMPINGS, LAWS
+from modalid.physics.laws import DAMPINGS, LAWS
 
 
 def solve_one(batch, i, rtol=1e-11, atol=1e-13):

@@ -46,7 +46,7 @@ import numpy as np
 from scipy import optimize
 
 from modalid.errors import InputError, PhysicsWarning
-from modalid.laws import LAWS, contact_stiffness
+from modalid.physics.laws import LAWS, contact_stiffness
 
 MAX_TENSION_RATIO = 2.0
 #: tension range over which Kawazoe measured e_BG tension-independent (25-65 lb) [N]

@@ -48,7 +48,7 @@ from modalid import __version__
 from modalid.data import (OPTIONAL_PROPERTIES, PROPERTY_FIELDS, Ball, DynamicLaw, ModalModel, Properties,
                           Provenance, RacketModel, Source, StringBed)
 from modalid.errors import SchemaError, ToolkitError, ValidationError
-from modalid.laws import DAMPINGS, LAWS
+from modalid.physics.laws import DAMPINGS, LAWS
 from modalid.outputs import atomic_path
 from modalid.units import unit_of
 from modalid.hdf5 import new_file, open_hdf5, schema_of, schema_version_of  # noqa: F401  (re-exported)

@@ -15,7 +15,7 @@ Tc [s], ball mass m_B [kg]:
 * K = pi^2 m_B / Tc^2            (half-sine contact of a linear spring)
 * F_mean = m_B (1 + e_BG) v / Tc  (impulse over contact time)
 
-and the law F_GB = f(K_GB) of :mod:`modalid.laws` closes the system.  With
+and the law F_GB = f(K_GB) of :mod:`modalid.physics.laws` closes the system.  With
 C = v (1 + e_BG) sqrt(m_B) / (pi sqrt(1 + m_B / M_r)), seed eq. 1 reads
 F_mean = C sqrt(K); together with F_mean = f(K) this fixes K and hence
 Tc = pi sqrt(m_B / (K (1 + m_B / M_r))).
@@ -59,7 +59,7 @@ import numpy as np
 from scipy import optimize, special, stats
 
 from modalid.errors import FitError
-from modalid.laws import LAWS, contact_stiffness  # noqa: F401  (re-exported: the contact solve)
+from modalid.physics.laws import LAWS, contact_stiffness  # noqa: F401  (re-exported: the contact solve)
 
 #: smallest |studentised residual| flagged as an outlier (raised for large n, see outlier_threshold)
 OUTLIER_Z = 3.5
@@ -132,7 +132,7 @@ class LawFit:
     Attributes
     ----------
     law : str
-    params : dict             fitted parameters (names of :mod:`modalid.laws`)
+    params : dict             fitted parameters (names of :mod:`modalid.physics.laws`)
     standard_errors : dict    name -> standard error (same units)
     covariance : ndarray (p, p)  covariance of ``names``
     names : tuple of str
@@ -366,7 +366,7 @@ def fit_law_contact_times(law, speed_m_per_s, e_bg, contact_time_s, ball_mass_kg
     Parameters
     ----------
     law : str
-        ``"exponential"`` or ``"power"`` (any name in :data:`modalid.laws.LAWS`).
+        ``"exponential"`` or ``"power"`` (any name in :data:`modalid.physics.laws.LAWS`).
     speed_m_per_s : array_like (n,)
         Inbound speeds v [m/s] (taken as exact).
     e_bg : array_like (n,)

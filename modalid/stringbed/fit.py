@@ -49,7 +49,7 @@ import numpy as np
 from modalid.data import StringBed
 from modalid.errors import FitError, InputError, PhysicsWarning, ToolkitError, ValidationError
 from modalid.io.table import read_table
-from modalid.laws import LAWS
+from modalid.physics.laws import LAWS
 from modalid.stringbed.core import (  # noqa: F401  (re-exported: the public string-bed API)
     OUTLIER_Z, Disagreement, EbgFit, LawFit, compare_laws, contact_stiffness, contact_time, cor_quantities,
     fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static, flag_outliers, impact_constant,

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modalid.laws import LAWS
+from modalid.physics.laws import LAWS
 
 
 def _ax(ax):
@@ -135,7 +135,7 @@ def plot_timedomain_law(fit, axes=None):
     tests), with the 95 % band of the integrated curve propagated from the
     parameters' covariance (linearised, by finite differences).
     """
-    from modalid.stringbed.dynamic import integrate_clamped
+    from modalid.physics.clamped import integrate_clamped
     if axes is None:
         import matplotlib.pyplot as plt
         _, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))

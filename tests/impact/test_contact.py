@@ -14,7 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import default_stringbed  # noqa: E402
 
 from impact import contact  # noqa: E402
-from modalid.laws import LAWS  # noqa: E402
+from modalid.physics.laws import LAWS  # noqa: E402
 
 M_B = 0.057
 

@@ -179,7 +179,7 @@ def _stringbed_with_ball_law():
 
 @pytest.mark.parametrize("new_tension", [180.0, 244.65, 300.0, 400.0])
 def test_restrung_strings_deflect_in_inverse_proportion_to_the_tension(new_tension):
-    from modalid.laws import LAWS
+    from modalid.physics.laws import LAWS
     from impact.whatif.tension import _force_range, retension
     sb = _stringbed_with_ball_law()
     with warnings.catch_warnings():

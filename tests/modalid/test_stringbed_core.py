@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from modalid.laws import LAWS
+from modalid.physics.laws import LAWS
 from modalid.stringbed.fit import (compare_laws, contact_stiffness, contact_time, cor_quantities, default_stringbed,
                                fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static, flag_outliers,
                                impact_constant, outlier_threshold, studentized_residuals, synthesize_cor_tests,
                                synthesize_static_tests)
-from modalid.laws import contact_stiffness_root
+from modalid.physics.laws import contact_stiffness_root
 
 M_B = 0.057
 EXP = {"alpha_n": 98.0, "beta_per_m": 57.7}

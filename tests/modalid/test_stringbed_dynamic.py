@@ -12,7 +12,9 @@ import pytest
 
 from modalid.errors import FitError
 from modalid.model.file import read_model
-from modalid.stringbed.dynamic import fit_dynamic_law, hunt_crossley_number, integrate_clamped
+from modalid.physics.clamped import integrate_clamped
+from modalid.physics.laws import hunt_crossley_number
+from modalid.stringbed.dynamic import fit_dynamic_law
 
 _spec = importlib.util.spec_from_file_location("dynamic_truth", Path(__file__).resolve().parents[1] / "dynamic_truth.py")
 dt = importlib.util.module_from_spec(_spec)
