@@ -6,6 +6,8 @@ The ball + string bed is a nonlinear spring of restoring-force law F_GB(x)
 spring of stiffness K_GB acting for half a period on the two-mass system
 (m_B, M_r); eq. 1 relates the mean force to K_GB, eq. 2 (the fitted law,
 written as F_GB = f(K_GB) with K = dF/dx) closes the system.
+Those equations are written once, in :mod:`modalid.physics.contact` (shared with the
+string-bed fit), and re-exported here.
 
 All functions are pure and vectorised: arrays broadcast, units SI.
 
@@ -21,8 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.physics.laws import LAWS, contact_stiffness_exponential, contact_stiffness_root
-from modalid.physics.laws import contact_stiffness as laws_contact_stiffness
+from modalid.physics.contact import (  # noqa: F401  (re-exported: the approximate method's equations)
+    contact_constant, contact_stiffness_exponential, contact_stiffness_root, contact_time, effective_mass, impulse,
+    impulse_of_pulse, mean_force, peak_force)
+from modalid.physics.contact import contact_stiffness as _contact_stiffness
+from modalid.physics.laws import LAWS
 
 
 def approach_speed(ball_speed_m_per_s, racket_speed_m_per_s):
@@ -71,41 +76,8 @@ def string_bed_cor(stringbed, approach_speed_m_per_s):
     return stringbed.e_bg(approach_speed_m_per_s)
 
 
-def contact_constant(approach_speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg):
-    """C of seed eq. 1 written as F_mean = C sqrt(K_GB) [sqrt(kg) m/s = N / sqrt(N/m)].
-
-    Parameters
-    ----------
-    approach_speed_m_per_s : array_like   U [m/s]
-    e_bg : array_like                     e_BG [-]
-    ball_mass_kg : array_like             m_B [kg]
-    reduced_mass_kg : array_like          M_r [kg]
-
-    Notes
-    -----
-    Seed eq. 1:
-
-    .. math:: F_{mean} = U (1 + e_{BG}) m_B^{1/2} K_{GB}^{1/2} / (\\pi (1 + m_B/M_r)^{1/2})
-
-    so C = U (1 + e_BG) sqrt(m_B) / (pi sqrt(1 + m_B / M_r)).
-
-    References
-    ----------
-    Kawazoe (seed), eq. 1.
-    """
-    U = np.asarray(approach_speed_m_per_s, dtype=float)
-    mb = np.asarray(ball_mass_kg, dtype=float)
-    return U * (1.0 + np.asarray(e_bg, dtype=float)) * np.sqrt(mb) / (np.pi * np.sqrt(1.0 + mb / reduced_mass_kg))
-
-
-#: K_GB [N/m] of the exponential spring, closed form (seed eqs. 1-2; see
-#: :func:`modalid.physics.laws.contact_stiffness_exponential`).
+#: Kawazoe's eqs. 1-3 and the masses, one definition each (:mod:`modalid.physics.contact`)
 stiffness_exponential = contact_stiffness_exponential
-
-
-#: K_GB [N/m] solving seed eqs. 1-2 for any restoring-force law (vectorised Illinois
-#: root solve; see :func:`modalid.physics.laws.contact_stiffness_root`, shared with the
-#: string-bed fit of :mod:`modalid.stringbed.fit`).
 stiffness_root = contact_stiffness_root
 
 
@@ -120,83 +92,9 @@ def contact_stiffness(C, stringbed):
 
     Notes
     -----
-    :func:`modalid.physics.laws.contact_stiffness`, the solver the string-bed fit uses too.
+    :func:`modalid.physics.contact.contact_stiffness`, the solver the string-bed fit uses too.
     """
-    return laws_contact_stiffness(stringbed.law, stringbed.params, C)
-
-
-def mean_force(C, stiffness_n_per_m):
-    """F_mean = C sqrt(K_GB) [N], the equivalent (mean) contact force.
-
-    C [N / sqrt(N/m)] from :func:`contact_constant`, K_GB [N/m].  Seed eq. 1
-    (Kawazoe, seed).
-    """
-    return np.asarray(C, dtype=float) * np.sqrt(np.asarray(stiffness_n_per_m, dtype=float))
-
-
-def contact_time(stiffness_n_per_m, ball_mass_kg, reduced_mass_kg):
-    """Contact time Tc [s]: half a period of the spring K_GB on the two masses.
-
-    Notes
-    -----
-    docs/equations.rst §3 (seed, text after eq. 1):
-
-    .. math:: T_c = \\pi \\sqrt{m_B / (K_{GB} (1 + m_B / M_r))}
-
-    Parameters: K_GB [N/m], m_B [kg], M_r [kg]; returns Tc [s].
-
-    References
-    ----------
-    Kawazoe (seed): "The contact time T_C could be obtained using m_B, K_GB of the
-    stiffness of ball/strings system and M_r".
-    """
-    mb = np.asarray(ball_mass_kg, dtype=float)
-    return np.pi * np.sqrt(mb / (np.asarray(stiffness_n_per_m, dtype=float) * (1.0 + mb / reduced_mass_kg)))
-
-
-def peak_force(mean_force_n):
-    """F_max = pi F_mean / 2 [N] of the half-sine pulse, from F_mean [N].
-
-    Seed eq. 3 and the line after it, "where F_max = pi F_mean / 2" (Kawazoe, seed).
-    """
-    return 0.5 * np.pi * np.asarray(mean_force_n, dtype=float)
-
-
-def effective_mass(ball_mass_kg, reduced_mass_kg):
-    """mu = m_B M_r / (m_B + M_r) [kg], the two-body effective mass (m_B, M_r [kg]).
-
-    docs/equations.rst §3, §7; the (1 + m_B/M_r) factor of seed eq. 1 (Kawazoe, seed).
-    """
-    mb = np.asarray(ball_mass_kg, dtype=float)
-    mr = np.asarray(reduced_mass_kg, dtype=float)
-    return mb * mr / (mb + mr)
-
-
-def impulse(approach_speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg):
-    """Impulse P = (1 + e_BG) U m_B M_r / (m_B + M_r) [N s].
-
-    Notes
-    -----
-    docs/equations.rst §3; equal to F_mean Tc (eq. 1 times the contact time), which
-    :func:`impulse_of_pulse` computes: both are tested equal.  U [m/s],
-    e_BG [-], m_B and M_r [kg].
-
-    References
-    ----------
-    Kawazoe (seed): "The approximate impulse could be obtained using the mass m_B
-    of a ball, the reduced mass M_r ... and the pre-impact velocity".
-    """
-    return (1.0 + np.asarray(e_bg, dtype=float)) * np.asarray(approach_speed_m_per_s, dtype=float) \
-        * effective_mass(ball_mass_kg, reduced_mass_kg)
-
-
-def impulse_of_pulse(mean_force_n, contact_time_s):
-    """P = F_mean Tc [N s], the area of the half-sine pulse, F_mean [N], Tc [s].
-
-    Seed eq. 3: the integral of F_max sin(pi t/Tc) over [0, Tc] is
-    2 F_max Tc / pi = F_mean Tc (Kawazoe, seed).
-    """
-    return np.asarray(mean_force_n, dtype=float) * np.asarray(contact_time_s, dtype=float)
+    return _contact_stiffness(C, stringbed.law, stringbed.params)
 
 
 def deformation(peak_force_n, stringbed):

@@ -26,44 +26,7 @@ import numpy as np
 
 from modalid.data import RigidBody as RacketInertia
 from modalid.errors import InputError
-
-
-def reduced_mass(x_m, y_m, mass_kg, cg_from_butt_m, inertia_cg_kg_m2, inertia_long_axis_kg_m2):
-    """Reduced mass of a free rigid racket at impact points (x, y).
-
-    Parameters
-    ----------
-    x_m, y_m : array_like
-        Impact point along the long axis from the butt, and across the face [m].
-    mass_kg : float or array_like
-        Rigid-body mass M [kg].
-    cg_from_butt_m : float or array_like
-        Centre of gravity x_G [m].
-    inertia_cg_kg_m2 : float or array_like
-        I_GY about the cross axis through the CG [kg m^2].
-    inertia_long_axis_kg_m2 : float or array_like
-        I_GX about the long axis [kg m^2].
-
-    Returns
-    -------
-    ndarray
-        M_r [kg], broadcast shape of the inputs.
-
-    Notes
-    -----
-    docs/equations.rst §1 (the seed's reduced mass, unnumbered):
-
-    .. math:: 1/M_r = 1/M + (x - x_G)^2 / I_{GY} + y^2 / I_{GX}
-
-    References
-    ----------
-    Kawazoe (seed), "Prediction of impacts"; Table 1 (IS-10: 179 g at the centre).
-    """
-    x = np.asarray(x_m, dtype=float)
-    y = np.asarray(y_m, dtype=float)
-    inv = 1.0 / np.asarray(mass_kg, dtype=float) + (x - cg_from_butt_m) ** 2 / inertia_cg_kg_m2 \
-        + y ** 2 / inertia_long_axis_kg_m2
-    return 1.0 / inv
+from modalid.physics.contact import reduced_mass  # noqa: F401  (re-exported: Kawazoe's reduced mass)
 
 
 def hand_held_rigid_body(mass_kg, cg_from_butt_m, inertia_cg_kg_m2, hand_mass_kg, grip_axis_m):

@@ -37,7 +37,8 @@ from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
 from modalid.physics.laws import LAWS
-from modalid.physics.laws import contact_stiffness as _laws_contact_stiffness
+from modalid.physics.contact import CLOSED_FORMS
+from modalid.physics.contact import contact_stiffness as _laws_contact_stiffness
 from modalid.replicas import check_confidence, percentile_interval
 
 #: columns that carry an interval (those the replicas move); the issue's five first
@@ -133,13 +134,12 @@ def _stacked_params(beds, which):
 
 def _stiffness(law, params, C):
     """K_GB (R, n) for replica-wise parameters (R, 1): closed forms broadcast, a root solve per element."""
-    from modalid.physics.laws import _CLOSED_FORMS
-    if law in _CLOSED_FORMS:
-        return _laws_contact_stiffness(law, params, C)
+    if law in CLOSED_FORMS:
+        return _laws_contact_stiffness(C, law, params)
     flat = {k: np.broadcast_to(v, C.shape).ravel() for k, v in params.items()}
     out = np.empty(C.size)
     for i in range(C.size):      # pragma: no cover - every registered law has a closed form
-        out[i] = _laws_contact_stiffness(law, {k: v[i] for k, v in flat.items()}, C.ravel()[i])
+        out[i] = _laws_contact_stiffness(C.ravel()[i], law, {k: v[i] for k, v in flat.items()})
     return out.reshape(C.shape)
 
 

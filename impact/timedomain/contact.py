@@ -60,12 +60,11 @@ import numpy as np
 
 from dataclasses import dataclass, field
 
-from modalid.physics.laws import LAWS
+from modalid.physics.clamped import contact_time_estimate, integrate_clamped, strain_energy  # noqa: F401 (re-exported)
 from modalid.physics.laws import hunt_crossley_number
 
-from impact.timedomain.integrate import DEFAULT_STEPS_PER_CONTACT, ImpactBatch, integrate
+from impact.timedomain.integrate import DEFAULT_STEPS_PER_CONTACT, ImpactBatch
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 
 
 @dataclass(frozen=True)
@@ -111,39 +110,9 @@ def contact_law(model, warn: bool = True) -> ContactLaw:
     return ContactLaw(law=sb.law, params=dict(sb.params))
 
 
-def elastic_energy(law, params, x_m):
-    """Strain energy int_0^x F_el(s) ds [J] of the law at deflection x [m] (Gauss-Legendre, 16 points)."""
-    x = np.asarray(x_m, dtype=float)
-    s = 0.5 * x[..., None] * (_GL_X + 1.0)
-    return 0.5 * x * np.sum(_GL_W * LAWS[law].force(s, **params), axis=-1)
-
-
-def contact_time_estimate(law, params, mass_kg, approach_speed_m_per_s):
-    """A-priori estimate of the contact time [s] of mass m at speed U on the law.
-
-    The deflection x_m where the strain energy equals (1/2) m U^2 (Newton), then
-    the half period of the secant stiffness, Tc = pi sqrt(m x_m / F_el(x_m)):
-    exact for a linear spring, within ~20 % for the fitted laws.  Used only to
-    choose the step size.
-    """
-    m = np.asarray(mass_kg, dtype=float)
-    U = np.asarray(approach_speed_m_per_s, dtype=float)
-    m, U = np.broadcast_arrays(m, U)
-    target = 0.5 * m * U * U
-    f = LAWS[law].force
-    x = np.full(m.shape, 0.01)
-    while True:   # start above the root (the energy is convex in x), then Newton from above
-        low = elastic_energy(law, params, x) < target
-        if not np.any(low):
-            break
-        x = np.where(low, 2.0 * x, x)
-    for _ in range(60):
-        g = elastic_energy(law, params, x) - target
-        dx = g / np.maximum(f(x, **params), 1e-300)
-        x = x - dx
-        if np.all(np.abs(dx) <= 1e-12 * np.abs(x)):
-            break
-    return np.pi * np.sqrt(m * x / f(x, **params))
+#: strain energy [J] of a law at a deflection, and the a-priori contact time [s] that chooses the step size: the
+#: clamped integrator's own (one definition each, :mod:`modalid.physics.clamped`)
+elastic_energy = strain_energy
 
 
 def clamped_batch(approach_speed_m_per_s, damping_s_per_m, law, params, ball_mass_kg,
@@ -170,12 +139,21 @@ def clamped_impacts(approach_speed_m_per_s, damping_s_per_m, law, params, ball_m
                     steps_per_contact=DEFAULT_STEPS_PER_CONTACT, damping_law="hunt_crossley",
                     damping_params=None) -> dict:
     """The ball on the clamped string bed, integrated: ``cor``, ``contact_time_s``,
-    ``peak_force_n``, ``max_deformation_m`` (arrays over the speeds)."""
-    b = clamped_batch(approach_speed_m_per_s, damping_s_per_m, law, params, ball_mass_kg, steps_per_contact,
-                      damping_law, damping_params)
-    r = integrate(b, max_steps=40 * steps_per_contact)
-    return {"cor": -r["ball_velocity_m_per_s"] / b.ball_velocity0, "contact_time_s": r["contact_time_s"],
-            "peak_force_n": r["peak_force_n"], "max_deformation_m": r["max_deformation_m"]}
+    ``peak_force_n``, ``max_deformation_m`` (arrays over the speeds).
+
+    The string-bed fit's own integrator (:func:`modalid.physics.clamped.integrate_clamped`),
+    so that the law fitted to the COR tests and the time domain's clamped check are one
+    computation; ``damping_s_per_m`` is the per-impact Hunt-Crossley coefficient of the
+    fallback (used when ``damping_params`` is not given).
+    """
+    U = np.atleast_1d(np.asarray(approach_speed_m_per_s, dtype=float))
+    if damping_params:
+        dp = dict(damping_params)
+    else:
+        dp = {"damping_s_per_m": np.broadcast_to(np.asarray(damping_s_per_m, dtype=float), U.shape)}
+    r = integrate_clamped(law, params, damping_law, dp, U, ball_mass_kg, steps=steps_per_contact,
+                          max_contact_factor=40.0)
+    return {k: r[k] for k in ("cor", "contact_time_s", "peak_force_n", "max_deformation_m")}
 
 
 def clamped_impacts_of(model, approach_speed_m_per_s, steps_per_contact=DEFAULT_STEPS_PER_CONTACT) -> dict:

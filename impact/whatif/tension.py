@@ -46,7 +46,8 @@ import numpy as np
 from scipy import optimize
 
 from modalid.errors import InputError, PhysicsWarning
-from modalid.physics.laws import LAWS, contact_stiffness
+from modalid.physics.contact import contact_stiffness
+from modalid.physics.laws import LAWS
 
 MAX_TENSION_RATIO = 2.0
 #: tension range over which Kawazoe measured e_BG tension-independent (25-65 lb) [N]
@@ -61,7 +62,7 @@ def _force_range(sb) -> float:
     e = float(np.clip(sb.e_bg(U), 0.0, 1.0))
     m_b = sb.ball_mass_kg
     C = U * (1 + e) * math.sqrt(m_b) / math.pi          # seed eq. 1 with M_r -> infinity
-    K = float(contact_stiffness(sb.law, sb.params, np.array([C]))[0])
+    K = float(contact_stiffness(np.array([C]), sb.law, sb.params)[0])
     return 0.5 * math.pi * C * math.sqrt(K)             # F_max = (pi / 2) F_mean
 
 

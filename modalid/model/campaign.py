@@ -304,7 +304,9 @@ class CampaignResult:
         lines.append("  " + (text[0] if text else "string bed"))
         lines += ["  " + ln for ln in text[1:]]
         p = m.properties
-        mr = 1.0 / (1.0 / p.mass_kg + (p.head_center_from_butt_m - p.cg_from_butt_m) ** 2 / p.inertia_cg_kg_m2)
+        from modalid.physics.contact import reduced_mass
+        mr = float(reduced_mass(p.head_center_from_butt_m, 0.0, p.mass_kg, p.cg_from_butt_m, p.inertia_cg_kg_m2,
+                                p.inertia_long_axis_kg_m2))
         lines.append(f"  build: {c.properties.name}: M = {p.mass_kg * 1e3:.1f} g, x_G = {p.cg_from_butt_m * 1e3:.1f} mm, "
                      f"I_GY = {p.inertia_cg_kg_m2 * 1e3:.2f} g m^2, I_GX = {p.inertia_long_axis_kg_m2 * 1e3:.3f} g m^2; "
                      f"free-racket reduced mass at the head centre {mr * 1e3:.1f} g")

@@ -59,7 +59,8 @@ import numpy as np
 from scipy import optimize, special, stats
 
 from modalid.errors import FitError
-from modalid.physics.laws import LAWS, contact_stiffness  # noqa: F401  (re-exported: the contact solve)
+from modalid.physics.contact import contact_constant, contact_stiffness, contact_time_of_law
+from modalid.physics.laws import LAWS
 
 #: smallest |studentised residual| flagged as an outlier (raised for large n, see outlier_threshold)
 OUTLIER_Z = 3.5
@@ -67,43 +68,6 @@ OUTLIER_Z = 3.5
 _LOWER = {"exponent": 1.0}
 
 # --------------------------------------------------------------------------- contact physics
-
-
-def impact_constant(speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg=math.inf):
-    """C of seed eq. 1 [sqrt(N kg)/... = N / sqrt(N/m)], F_mean = C sqrt(K).
-
-    Parameters
-    ----------
-    speed_m_per_s : array_like
-        Approach speed U [m/s].
-    e_bg : array_like
-        Coefficient of restitution on the clamped string bed [-].
-    ball_mass_kg : float
-        m_B [kg].
-    reduced_mass_kg : float or array_like
-        M_r [kg]; infinity for the head-clamped string bed.
-
-    Notes
-    -----
-    C = U (1 + e_BG) sqrt(m_B) / (pi sqrt(1 + m_B / M_r)).
-    """
-    U = np.asarray(speed_m_per_s, dtype=float)
-    ratio = ball_mass_kg / np.asarray(reduced_mass_kg, dtype=float)
-    return U * (1.0 + np.asarray(e_bg, dtype=float)) * math.sqrt(ball_mass_kg) / (math.pi * np.sqrt(1.0 + ratio))
-
-
-def contact_time(law, params, speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg=math.inf):
-    """Contact time Tc [s] of an impact at approach speed U [m/s] (seed eqs. 1-2).
-
-    Notes
-    -----
-    Tc = pi sqrt(m_B / (K (1 + m_B / M_r))) with K from :func:`contact_stiffness`.
-    M_r = infinity (default) is the head-clamped string bed of the COR tests.
-    """
-    C = impact_constant(speed_m_per_s, e_bg, ball_mass_kg, reduced_mass_kg)
-    K = contact_stiffness(law, params, C)
-    ratio = ball_mass_kg / np.asarray(reduced_mass_kg, dtype=float)
-    return math.pi * np.sqrt(ball_mass_kg / (K * (1.0 + ratio)))
 
 
 def cor_quantities(inbound_m_per_s, rebound_m_per_s, contact_time_s, ball_mass_kg):
@@ -386,17 +350,17 @@ def fit_law_contact_times(law, speed_m_per_s, e_bg, contact_time_s, ball_mass_kg
     Notes
     -----
     Minimises sum_i (Tc(v_i, e_i; theta) - Tc_i)^2 with Tc from
-    :func:`contact_time` at M_r = infinity.  See the module docstring for why
+    :func:`modalid.physics.contact.contact_time_of_law` at M_r = infinity.  See the module docstring for why
     the contact time, not K or F_mean, carries the error.
     """
     _check_law(law)
     v = np.asarray(speed_m_per_s, float)
     e = np.asarray(e_bg, float)
     Tc = np.asarray(contact_time_s, float)
-    C = impact_constant(v, e, ball_mass_kg)
+    C = contact_constant(v, e, ball_mass_kg)
 
     def residual(theta):
-        K = contact_stiffness(law, _to_params(law, theta), C)
+        K = contact_stiffness(C, law, _to_params(law, theta))
         return math.pi * np.sqrt(ball_mass_kg / K) - Tc
 
     _, K, F = cor_quantities(v, e * v, Tc, ball_mass_kg)
@@ -456,14 +420,14 @@ def fit_law_combined(law, dynamic: LawFit, static: LawFit, speed_m_per_s, e_bg, 
     Tc = np.asarray(contact_time_s, float)
     x = np.asarray(deflection_m, float)
     F = np.asarray(force_n, float)
-    C = impact_constant(v, e, ball_mass_kg)
+    C = contact_constant(v, e, ball_mass_kg)
     L = LAWS[law]
     s_t = dynamic.rms if dynamic.rms > 0 else 1e-12
     s_f = static.rms if static.rms > 0 else 1e-12
 
     def residual(theta):
         p = _to_params(law, theta)
-        rt = (math.pi * np.sqrt(ball_mass_kg / contact_stiffness(law, p, C)) - Tc) / s_t
+        rt = (math.pi * np.sqrt(ball_mass_kg / contact_stiffness(C, law, p)) - Tc) / s_t
         rf = (L.force(x, **p) - F) / s_f
         return np.concatenate([rt, rf])
 
@@ -614,8 +578,8 @@ def compare_laws(dynamic: LawFit, static: LawFit, speed_m_per_s, e_bg, ball_mass
     for i, n in enumerate(names):
         s = math.sqrt(Cs[i, i])
         z[n] = float(d[i] / s) if s > 0 else math.inf
-    tc_d = float(contact_time(dynamic.law, dynamic.params, speed_m_per_s, e_bg, ball_mass_kg))
-    tc_s = float(contact_time(static.law, static.params, speed_m_per_s, e_bg, ball_mass_kg))
+    tc_d = float(contact_time_of_law(dynamic.law, dynamic.params, speed_m_per_s, e_bg, ball_mass_kg))
+    tc_s = float(contact_time_of_law(static.law, static.params, speed_m_per_s, e_bg, ball_mass_kg))
     return Disagreement(z=z, chi2=chi2, dof=dof, p_value=p, sigma=sigma, speed_m_per_s=float(speed_m_per_s),
                         contact_time_dynamic_s=tc_d, contact_time_static_s=tc_s)
 
@@ -665,7 +629,7 @@ def synthesize_cor_tests(law, params, e_bg, speeds_m_per_s, ball_mass_kg=0.057, 
     Notes
     -----
     Each test's realised e_i = e_BG(v_i) + noise, v'_i = e_i v_i; the true contact
-    time is :func:`contact_time` at M_r = infinity with that e_i; the peak force of
+    time is :func:`modalid.physics.contact.contact_time_of_law` at M_r = infinity with that e_i; the peak force of
     the half-sine pulse is F_max = pi F_mean / 2 = pi m_B (1 + e_i) v_i / (2 Tc).
     """
     rng = np.random.default_rng(seed)
@@ -673,7 +637,7 @@ def synthesize_cor_tests(law, params, e_bg, speeds_m_per_s, ball_mass_kg=0.057, 
     a, b = (float(e_bg), 0.0) if np.ndim(e_bg) == 0 else (float(e_bg[0]), float(e_bg[1]))
     e = a + b * v + e_bg_noise * rng.standard_normal(v.size)
     e = np.clip(e, 0.05, 0.999)
-    Tc_true = contact_time(law, dict(params), v, e, ball_mass_kg)
+    Tc_true = contact_time_of_law(law, dict(params), v, e, ball_mass_kg)
     Tc = Tc_true + contact_time_noise_s * rng.standard_normal(v.size)
     Fmax = math.pi * ball_mass_kg * (1 + e) * v / (2 * Tc_true)
     Fmax = Fmax * (1 + peak_force_noise * rng.standard_normal(v.size))

@@ -51,9 +51,8 @@ from modalid.errors import FitError, InputError, PhysicsWarning, ToolkitError, V
 from modalid.io.table import read_table
 from modalid.physics.laws import LAWS
 from modalid.stringbed.core import (  # noqa: F401  (re-exported: the public string-bed API)
-    OUTLIER_Z, Disagreement, EbgFit, LawFit, compare_laws, contact_stiffness, contact_time, cor_quantities,
-    fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static, flag_outliers, impact_constant,
-    outlier_threshold, studentized_residuals, synthesize_cor_tests, synthesize_static_tests)
+    OUTLIER_Z, Disagreement, EbgFit, LawFit, compare_laws, cor_quantities,
+    fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static, flag_outliers, outlier_threshold, studentized_residuals, synthesize_cor_tests, synthesize_static_tests)
 from modalid.stringbed.default import default_stringbed  # noqa: F401
 from modalid.stringbed.dynamic import DAMPING_LAWS, ELASTIC_LAWS, DynamicFit, fit_dynamic_law
 

@@ -9,7 +9,8 @@ from modalid.data import same
 from modalid.errors import PhysicsWarning
 from modalid.io.table import write_table
 from modalid.model.file import read_model, sha256_of
-from modalid.stringbed.fit import (contact_time, identify_stringbed, read_cor_tests, read_static_tests,
+from modalid.physics.contact import contact_time_of_law as contact_time
+from modalid.stringbed.fit import (identify_stringbed, read_cor_tests, read_static_tests,
                                synthesize_cor_tests, synthesize_static_tests)
 from conftest_paths import DATA
 

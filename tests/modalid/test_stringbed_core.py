@@ -6,12 +6,14 @@ import math
 import numpy as np
 import pytest
 
+from modalid.physics.contact import contact_constant as impact_constant
+from modalid.physics.contact import contact_stiffness
+from modalid.physics.contact import contact_stiffness_root
+from modalid.physics.contact import contact_time_of_law as contact_time
 from modalid.physics.laws import LAWS
-from modalid.stringbed.fit import (compare_laws, contact_stiffness, contact_time, cor_quantities, default_stringbed,
-                               fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static, flag_outliers,
-                               impact_constant, outlier_threshold, studentized_residuals, synthesize_cor_tests,
-                               synthesize_static_tests)
-from modalid.physics.laws import contact_stiffness_root
+from modalid.stringbed.fit import (compare_laws, cor_quantities, default_stringbed, fit_e_bg, fit_law_combined,
+                               fit_law_contact_times, fit_law_static, flag_outliers, outlier_threshold,
+                               studentized_residuals, synthesize_cor_tests, synthesize_static_tests)
 
 M_B = 0.057
 EXP = {"alpha_n": 98.0, "beta_per_m": 57.7}
@@ -31,7 +33,7 @@ def _fit_cor(law, truth, seed, e_bg=0.83, **kw):
 @pytest.mark.parametrize("law,params", [("exponential", EXP), ("power", POW)])
 def test_contact_stiffness_solves_seed_eqs_1_2(law, params):
     C = np.array([0.5, 2.0, 4.0, 8.0])
-    K = contact_stiffness(law, params, C)
+    K = contact_stiffness(C, law, params)
     # F_mean = C sqrt(K) (eq. 1) equals f(K) (eq. 2)
     np.testing.assert_allclose(LAWS[law].force_of_stiffness(K, **params), C * np.sqrt(K), rtol=1e-12)
     np.testing.assert_allclose(contact_stiffness_root(C, law, params), K, rtol=1e-9)
