@@ -220,17 +220,20 @@ def check_column(table, column: str, key: str | None = None, warn: bool = True) 
     if column not in table:
         return
     vals = np.asarray(table[column], dtype=float)
-    first_unusual, n_unusual = None, 0
     r = RANGES[key]
-    for i, v in enumerate(vals):
-        if not math.isfinite(v) or (v <= 0 and r.possible[0] >= 0):     # the reader's own sign check says it
-            continue
-        p = problem(key, v)
-        if p:
-            raise table.refuse(i, column, p)
-        if warn and unusual(key, v):
-            n_unusual += 1
-            first_unusual = first_unusual if first_unusual is not None else i
+    lo, hi = r.possible
+    with np.errstate(invalid="ignore"):
+        # the reader's own sign check names a non-positive value; NaN is an empty optional cell
+        seen = np.isfinite(vals) & ~((vals <= 0) & (lo >= 0))
+        possible = ((lo <= vals) if r.zero_ok else (lo < vals)) & (vals <= hi)
+        usual = (r.usual[0] <= vals) & (vals <= r.usual[1])
+    bad = seen & ~possible
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise table.refuse(i, column, problem(key, vals[i]))
+    odd = seen & ~usual if warn else np.zeros(vals.shape, bool)
+    n_unusual = int(odd.sum())
+    first_unusual = int(np.argmax(odd)) if n_unusual else None
     if n_unusual:
         u = unusual(key, vals[first_unusual])
         more = f" (and {n_unusual - 1} more line(s))" if n_unusual > 1 else ""

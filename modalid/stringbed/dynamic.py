@@ -76,7 +76,7 @@ from modalid.data import DynamicLaw
 from modalid.errors import FitError
 from modalid.physics.clamped import DEFAULT_STEPS, integrate_clamped
 from modalid.physics.laws import DAMPINGS, LAWS
-from modalid.stringbed.dynamic_problem import Family, Problem, covariance, starts, step_sizes
+from modalid.stringbed.dynamic_problem import Family, Problem, covariance, evenly_by_speed, starts, step_sizes
 
 ELASTIC_LAWS = ("exponential", "power")
 DAMPING_LAWS = ("hunt_crossley", "kelvin_voigt", "power", "hunt_crossley_rate", "hunt_crossley_force")
@@ -87,6 +87,9 @@ SIGMA_FLOOR = (2e-4, 2e-4, 1e-3)
 #: BIC differences up to this are "not worth more than a bare mention" (Kass & Raftery 1995): families within it of
 #: the best are told apart by the static tests, when there are any
 BIC_TIE = 2.0
+#: the most COR tests the law is integrated at: more (a high-speed-camera campaign) are thinned to this many, evenly
+#: spread over the tested speeds; 4-5 parameters are then fixed far below the law's own misfit of the tests
+MAX_TESTS = 200
 #: tolerance of the families' first fits (the refit of the chosen one goes to 1e-10)
 SCREEN_TOL = 1e-6
 #: static points join the fit unless they raise the COR tests' chi-square beyond this upper-tail probability
@@ -210,6 +213,21 @@ def _checked_tests(speed, rebound, contact_time, ball_mass_kg, static_deflection
     if not np.isfinite(tc).any() and xs.size < 2:
         raise FitError("the dynamic law needs contact times (contact_time_s) or static ball_on_strings points")
     return _Tests(v, vr / v, tc, float(ball_mass_kg), xs, fs, int(steps), seed_law)
+
+
+def _thinned(T: _Tests, notes) -> _Tests:
+    """At most MAX_TESTS of the tests, timed and untimed ones in proportion, each set evenly by speed."""
+    n = T.v.size
+    if n <= MAX_TESTS:
+        return T
+    timed = T.timed
+    k_t = int(round(MAX_TESTS * timed.sum() / n))
+    pick = np.sort(np.concatenate([np.flatnonzero(timed)[evenly_by_speed(T.v[timed], k_t)],
+                                   np.flatnonzero(~timed)[evenly_by_speed(T.v[~timed], MAX_TESTS - k_t)]]))
+    notes.append(f"integrated at {pick.size} of the {n} COR tests, evenly spread over the tested speeds "
+                 f"{T.v.min():.1f}-{T.v.max():.1f} m/s: a law of 4-5 parameters is fixed by {pick.size}, more would "
+                 f"only narrow its standard errors (those of the {pick.size} tests)")
+    return _Tests(T.v[pick], T.e[pick], T.tc[pick], T.m, T.xs, T.fs, T.steps, T.seed_law)
 
 
 def _families(elastic, damping):
@@ -387,6 +405,7 @@ def fit_dynamic_law(speed_m_per_s, rebound_speed_m_per_s, contact_time_s, ball_m
                        static_force_n, steps, seed_law)
     families = _families(elastic, damping)
     count, notes, none = _Counter(), [], np.zeros(0)
+    T = _thinned(T, notes)
     # 1. the families on the COR tests alone when they have contact times (the integration must reproduce them);
     #    the static points only when there are too few contact times to fix the restoring force
     sx, sf = (none, none) if T.cor_only else (T.xs, T.fs)

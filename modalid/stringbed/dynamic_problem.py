@@ -29,6 +29,8 @@ _LINEAR = {"damping_exponent": DAMPING_EXPONENT_MAX, "damping_rate_exponent": RA
            "damping_force_exponent": FORCE_EXPONENT_MAX}
 #: forward-difference step of the Jacobian, relative to 1 + |theta|
 _FD_STEP = 1e-5
+#: the starts of a family are ranked on at most this many of the tests (evenly by speed)
+START_TESTS = 48
 
 def transform(name):
     """(to_theta, from_theta, d param / d theta) of a parameter."""
@@ -157,16 +159,36 @@ class Problem:
             self.fun(theta)
         return self._jac[1]
 
+    def _for_starts(self):
+        """The problem on at most START_TESTS of the tests (evenly by speed): it ranks the starts."""
+        if self.v.size <= START_TESTS:
+            return self
+        i = evenly_by_speed(self.v, START_TESTS)
+        return Problem(self.f, self.v[i], self.e[i], self.tc[i], self.m, self.xs, self.fs, self.h[i], self.sigma,
+                       self.steps)
+
     def solve(self, starts, tol=1e-10):
         """Least squares from the best of ``starts`` (theta vectors, evaluated in one batch) to ``tol``
         (scipy's xtol, ftol and gtol)."""
         S = np.array([self.f.clip(s) for s in starts])
-        r = self.residuals(S)
+        ranking = self._for_starts() if len(S) > 1 else self
+        r = ranking.residuals(S)
+        if ranking is not self:
+            self.calls += ranking.calls
         best = S[int(np.argmin(np.sum(r * r, axis=1)))]
         lo, hi = bounds(self.f.names)
         sol = optimize.least_squares(self.fun, best, jac=self.jac, bounds=(lo, hi), method="trf", x_scale=1.0,
                                      xtol=tol, ftol=tol, gtol=tol, max_nfev=200)
         return sol
+
+
+def evenly_by_speed(v, k) -> np.ndarray:
+    """Indices (sorted) of k of the tests at speeds v, evenly spread over them in speed order (all when k >= n)."""
+    v = np.asarray(v, dtype=float)
+    if k >= v.size:
+        return np.arange(v.size)
+    order = np.argsort(v, kind="stable")
+    return np.sort(order[np.unique(np.round(np.linspace(0, v.size - 1, k)).astype(int))])
 
 
 def starts(family, v, e, tc, m, xs, fs, seed_law=None):

@@ -66,6 +66,8 @@ MAX_SPEED_M_PER_S = 100.0
 MAX_CONTACT_TIME_S = 0.05
 #: negative static forces down to this fraction of the largest force are load-cell noise near zero
 NEGATIVE_FORCE_FRACTION = 0.05
+#: the most tests the summary's table of the time-domain law lists
+TABLE_ROWS = 25
 #: disagreement (in equivalent normal sigmas) above which a PhysicsWarning is given
 DISAGREEMENT_SIGMA = 3.0
 
@@ -174,26 +176,38 @@ def read_cor_tests(path) -> CorTests:
     v, vr = t["inbound_speed_m_per_s"], t["rebound_speed_m_per_s"]
     Tc = t["contact_time_s"] if "contact_time_s" in t else np.full(n, np.nan)
     Fp = t["peak_force_n"] if "peak_force_n" in t else np.full(n, np.nan)
-    for i in range(n):
-        for name, val in (("inbound_speed_m_per_s", v[i]), ("rebound_speed_m_per_s", vr[i])):
-            if not val > 0:
-                raise t.refuse(i, name, f"speed must be positive (a magnitude), got {val:g}")
-            if val > MAX_SPEED_M_PER_S:
-                raise t.refuse(i, name, f"speed {val:g} m/s is implausible for a ball on strings "
-                                        f"(above {MAX_SPEED_M_PER_S:g} m/s; km/h? give m/s)")
-        if vr[i] > v[i]:
-            raise t.refuse(i, "rebound_speed_m_per_s", f"rebound {vr[i]:g} m/s is faster than the inbound "
-                                                        f"{v[i]:g} m/s (e_BG {vr[i] / v[i]:.3f} > 1)")
-        if np.isfinite(Tc[i]):
-            if not Tc[i] > 0:
-                raise t.refuse(i, "contact_time_s", f"contact time must be positive, got {Tc[i]:g}")
-            if Tc[i] > MAX_CONTACT_TIME_S:
-                raise t.refuse(i, "contact_time_s", f"contact time {Tc[i]:g} s is implausible (above "
-                                                    f"{MAX_CONTACT_TIME_S:g} s; milliseconds? give seconds)")
-        if np.isfinite(Fp[i]) and not Fp[i] > 0:
-            raise t.refuse(i, "peak_force_n", f"peak force must be positive, got {Fp[i]:g}")
+    _check_cor_rows(t, v, vr, Tc, Fp)
     return CorTests(path=t.path, line=t.line, inbound_speed_m_per_s=v, rebound_speed_m_per_s=vr,
                     contact_time_s=Tc, peak_force_n=Fp)
+
+
+def _cor_problems(t, v, vr, Tc, Fp):
+    """The checks of a COR test, in the order a refusal names them: (column, bad mask, message of a row)."""
+    out = []
+    for name, val in (("inbound_speed_m_per_s", v), ("rebound_speed_m_per_s", vr)):
+        out.append((name, ~(val > 0), lambda i, a_=val: f"speed must be positive (a magnitude), got {a_[i]:g}"))
+        out.append((name, val > MAX_SPEED_M_PER_S,
+                    lambda i, a_=val: f"speed {a_[i]:g} m/s is implausible for a ball on strings "
+                                      f"(above {MAX_SPEED_M_PER_S:g} m/s; km/h? give m/s)"))
+    out.append(("rebound_speed_m_per_s", vr > v, lambda i: f"rebound {vr[i]:g} m/s is faster than the inbound "
+                                                           f"{v[i]:g} m/s (e_BG {vr[i] / v[i]:.3f} > 1)"))
+    timed = np.isfinite(Tc)
+    out.append(("contact_time_s", timed & ~(Tc > 0), lambda i: f"contact time must be positive, got {Tc[i]:g}"))
+    out.append(("contact_time_s", timed & (Tc > MAX_CONTACT_TIME_S),
+                lambda i: f"contact time {Tc[i]:g} s is implausible (above {MAX_CONTACT_TIME_S:g} s; "
+                          f"milliseconds? give seconds)"))
+    out.append(("peak_force_n", np.isfinite(Fp) & ~(Fp > 0), lambda i: f"peak force must be positive, got {Fp[i]:g}"))
+    return out
+
+
+def _check_cor_rows(t, v, vr, Tc, Fp):
+    """Refuse the first bad test (by line; on that line the first failed check), checked for all rows at once."""
+    problems = _cor_problems(t, v, vr, Tc, Fp)
+    first = [int(np.argmax(bad)) if bad.any() else len(v) for _, bad, _ in problems]
+    i = min(first)
+    if i < len(v):
+        name, _, message = next(p for p, f in zip(problems, first) if f == i)
+        raise t.refuse(i, name, message(i))
 
 
 def read_static_tests(path) -> StaticTests:
@@ -401,8 +415,12 @@ def timedomain_lines(f: DynamicFit | None) -> list[str]:
              f"{100 * q['contact_time_max_relative']:.2f} %; " if "contact_time_rms_relative" in q else "")
     out.extend(f"    {n}" for n in f.notes)
     out.append(f"    integrated vs measured: {tline}e_BG rms {q['e_bg_rms']:.4f}, max {q['e_bg_max_abs']:.4f}")
+    rows = np.argsort(f.speed_m_per_s, kind="stable")
+    if rows.size > TABLE_ROWS:
+        rows = rows[np.unique(np.round(np.linspace(0, rows.size - 1, TABLE_ROWS)).astype(int))]
+        out.append(f"    {rows.size} of the {f.speed_m_per_s.size} tests, evenly by speed:")
     out.append("    speed [m/s]  e_BG measured  integrated   Tc measured [ms]  integrated [ms]")
-    for i in np.argsort(f.speed_m_per_s, kind="stable"):
+    for i in rows:
         tc = f.contact_time_s[i]
         tm = f"{tc * 1e3:16.3f}" if np.isfinite(tc) else f"{'-':>16}"
         out.append(f"    {f.speed_m_per_s[i]:11.2f}  {f.e_bg[i]:13.4f}  {f.integrated_e_bg[i]:10.4f}   {tm}  "
