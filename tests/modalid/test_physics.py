@@ -1,0 +1,89 @@
+"""modalid.physics: a base both halves import (it imports no stage), and its one clamped integrator
+checked against the time domain's full integrator with no frame modes."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import modalid.physics
+from modalid.physics import clamped, contact
+
+STAGES = ("modalid.identify", "modalid.frf", "modalid.stringbed", "modalid.model", "modalid.pipeline",
+          "modalid.commands", "impact")
+
+
+def _imports(path):
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            yield node.module
+
+
+@pytest.mark.parametrize("path", sorted(Path(modalid.physics.__file__).parent.glob("*.py")), ids=lambda p: p.name)
+def test_physics_imports_no_stage(path):
+    bad = [m for m in _imports(path) if any(m == s or m.startswith(s + ".") for s in STAGES)]
+    assert not bad, f"{path.name} imports {bad}"
+
+
+@pytest.mark.parametrize("law,ep,damping,dp,steps,rtol", [
+    # F_h ~ F_el^0.62 vanishes before x does; the full integrator finds that root by a linear interpolation of
+    # the force over the last step, not the probe of the clamped one (Tc 0.35 % off at its 120 steps, 6e-6 at 800)
+    ("exponential", {"alpha_n": 99.0, "beta_per_m": 57.4}, "hunt_crossley_force",
+     {"damping_s_per_m": 0.0079, "damping_force_exponent": 0.62}, 800, 2e-5),
+    # a dashpot lets go of the ball at x > 0: the full integrator's linear interpolation of the force, O((h/Tc)^2)
+    ("exponential", {"alpha_n": 250.0, "beta_per_m": 50.0}, "kelvin_voigt", {"damping_n_s_per_m": 4.0}, 120, 1e-4),
+    ("power", {"k_n_per_m_p": 2.5e5, "exponent": 1.6}, "hunt_crossley_rate",
+     {"damping_coefficient": 0.1, "damping_rate_exponent": 0.5}, 120, 1e-6),
+    ("exponential", {"alpha_n": 98.0, "beta_per_m": 57.7}, "hunt_crossley", {"damping_s_per_m": 0.01}, 120, 1e-6),
+])
+def test_clamped_integrator_matches_the_time_domains_full_integrator(law, ep, damping, dp, steps, rtol):
+    """The same impact through impact.timedomain.integrate (zero modes, Hermite event location): Tc, e, peak force."""
+    from impact.timedomain.integrate import ImpactBatch, integrate
+    U = np.array([12.0, 20.0, 28.0, 36.0])
+    m = 0.057
+    r = clamped.integrate_clamped(law, ep, damping, dp, U, m, steps=steps)
+    e0 = np.zeros((U.size, 0))
+    h = clamped.contact_time_estimate(law, ep, m, U) / steps
+    b = ImpactBatch(output_vec=e0, input_vec=e0, stiffness_diag=np.zeros(0), damping_diag=np.zeros(0), pos0=e0,
+                    vel0=e0, ball_velocity0=U, damping_s_per_m=np.zeros(U.size), step_s=h, ball_mass_kg=m, law=law,
+                    params=ep, damping_law=damping, damping_params=dp)
+    full = integrate(b, max_steps=40 * steps)
+    np.testing.assert_allclose(r["contact_time_s"], full["contact_time_s"], rtol=rtol)
+    np.testing.assert_allclose(r["cor"], -full["ball_velocity_m_per_s"] / U, atol=1e-7)
+    np.testing.assert_allclose(r["peak_force_n"], full["peak_force_n"], rtol=1e-4)
+    np.testing.assert_allclose(r["max_deformation_m"], full["max_deformation_m"], rtol=1e-5)
+
+
+def test_time_domain_clamped_impacts_are_the_physics_integrator():
+    from impact.timedomain.contact import clamped_impacts
+    U = np.array([15.0, 30.0])
+    ep = {"alpha_n": 98.0, "beta_per_m": 57.7}
+    a = clamped_impacts(U, [0.01, 0.005], "exponential", ep, 0.057)
+    b = clamped.integrate_clamped("exponential", ep, "hunt_crossley", {"damping_s_per_m": np.array([0.01, 0.005])},
+                                  U, 0.057, steps=120)
+    for k in ("cor", "contact_time_s", "peak_force_n", "max_deformation_m"):
+        np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_contact_equations_on_a_linear_spring():
+    """A nearly linear exponential spring through Kawazoe's eqs. 1-2 (K = beta (F + alpha) with F = C sqrt(K)),
+    then Tc = pi sqrt(mu / K) and P = F_mean Tc = (1 + e) U mu."""
+    alpha, beta = 3.0e6, 1e-2          # alpha beta = 3e4 N/m; F = alpha (e^{beta x} - 1) ~ 3e4 x
+    U, e, mB, Mr = 20.0, 0.83, 0.057, 0.2
+    C = contact.contact_constant(U, e, mB, Mr)
+    K = contact.contact_stiffness(C, "exponential", {"alpha_n": alpha, "beta_per_m": beta})
+    assert float(K) == pytest.approx(beta * (float(C) * np.sqrt(float(K)) + alpha), rel=1e-12)
+    assert float(K) == pytest.approx(alpha * beta, rel=2e-4)
+    tc = contact.contact_time(K, mB, Mr)
+    mu = contact.effective_mass(mB, Mr)
+    assert float(tc) == pytest.approx(np.pi * np.sqrt(mu / K), rel=1e-12)
+    assert float(contact.impulse_of_pulse(contact.mean_force(C, K), tc)) == pytest.approx(
+        float(contact.impulse(U, e, mB, Mr)), rel=1e-12)
+    assert float(contact.contact_time_of_law("exponential", {"alpha_n": alpha, "beta_per_m": beta}, U, e, mB, Mr)) \
+        == pytest.approx(float(tc), rel=1e-12)
+    # the reduced mass of a free rigid racket at its CG is its mass
+    assert float(contact.reduced_mass(0.3, 0.0, 0.3, 0.3, 0.015, 0.0015)) == pytest.approx(0.3, rel=1e-15)
