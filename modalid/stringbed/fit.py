@@ -500,146 +500,199 @@ def identify_stringbed(cor: CorTests, static: StaticTests | None = None, *, ball
     if not (math.isfinite(ball_mass_kg) and ball_mass_kg > 0):
         raise InputError(f"ball mass must be positive, got {ball_mass_kg}", place="--ball-mass-kg")
     m = float(ball_mass_kg)
-    v, e = cor.inbound_speed_m_per_s, cor.e_bg
-    n = len(cor)
-    excluded = np.zeros(n, bool)
-    outliers = []
+    efit, excluded, outliers = _e_bg_step(cor, e_bg_model, exclude_outliers)
+    ct = _contact_time_step(cor, law, m, law_source, exclude_outliers)
+    excluded |= ct.excluded
+    st = _static_step(static, law, law_source, exclude_outliers)
+    outliers += ct.outliers + st.outliers
+    ch = _law_step(cor, static, law, law_source, m, efit, ct, st)
+    if st.ball is not None:
+        _check_split(cor, static, law, m, st.ball, ch.chosen)
+    sb = _stringbed(ch.chosen, efit, st.ball, m, cor, static, ch.source, excluded, ct.flag, e_flag_of(outliers, cor),
+                    st.flag, keep_tests)
+    tdf = None
+    if timedomain_law:
+        tdf = _timedomain_step(cor, static, law_source, m, excluded, st.use_bos, timedomain_elastic,
+                               timedomain_damping)
+        if tdf is not None:
+            sb = dataclasses.replace(sb, dynamic=tdf.law)
+    settings = {"ball_mass_kg": m, "law": law, "e_bg_model": e_bg_model, "law_source": law_source,
+                "exclude_outliers": bool(exclude_outliers), "outlier_min_z": OUTLIER_Z,
+                "timedomain_law": bool(timedomain_law), "timedomain_elastic": timedomain_elastic,
+                "timedomain_damping": timedomain_damping}
+    return StringBedFit(stringbed=sb, cor=cor, static=static, e_bg_fit=efit, dynamic_fit=ct.fit, static_fit=st.fit,
+                        combined_fit=ch.combined, ball_fit=st.ball, law_fit=ch.chosen, law_source=ch.source,
+                        disagreement=ch.disagreement, outliers=tuple(outliers), settings=settings, timedomain_fit=tdf)
 
-    # 1. e_BG(v)
+
+def _e_bg_step(cor, e_bg_model, exclude):
+    """1. e_BG(v), its outliers flagged (and excluded on request): (fit, excluded mask, outliers)."""
+    v, e = cor.inbound_speed_m_per_s, cor.e_bg
+    excluded = np.zeros(len(cor), bool)
     try:
         efit = fit_e_bg(v, e, e_bg_model)
-        e_flag, rec = _outliers(cor.path, cor.line, "e_bg", e, efit.residuals, len(efit.names), exclude_outliers)
-        outliers += rec
-        if exclude_outliers and e_flag.any():
+        e_flag, rec = _outliers(cor.path, cor.line, "e_bg", e, efit.residuals, len(efit.names), exclude)
+        if exclude and e_flag.any():
             excluded |= e_flag
             efit = fit_e_bg(v[~e_flag], e[~e_flag], e_bg_model)
     except FitError as exc:
         raise _at(exc, cor.path) from None
+    return efit, excluded, list(rec)
 
-    # 2. law from the contact times
+
+@dataclass(frozen=True, eq=False)
+class _ContactTimeStep:
+    """2. The law from the contact times (Kawazoe eqs. 1-2), its outliers and the tests it used."""
+
+    fit: LawFit | None
+    flag: np.ndarray
+    use: np.ndarray
+    excluded: np.ndarray
+    outliers: list
+
+
+def _contact_time_step(cor, law, m, law_source, exclude) -> _ContactTimeStep:
+    v, e, n = cor.inbound_speed_m_per_s, cor.e_bg, len(cor)
     timed = cor.has_contact_time
-    dyn = None
-    tc_flag = np.zeros(n, bool)
-    use_t = timed.copy()
+    dyn, flag, use, excluded, outliers = None, np.zeros(n, bool), timed.copy(), np.zeros(n, bool), []
     if timed.any() and law_source != "static":
         try:
             dyn = fit_law_contact_times(law, v[timed], e[timed], cor.contact_time_s[timed], m)
             f, rec = _outliers(cor.path, cor.line[timed], "contact_time_s", cor.contact_time_s[timed],
-                               dyn.residuals, len(dyn.names), exclude_outliers)
+                               dyn.residuals, len(dyn.names), exclude)
             outliers += rec
-            tc_flag[np.flatnonzero(timed)[f]] = True
-            if exclude_outliers and f.any():
-                excluded |= tc_flag
-                use_t = timed & ~tc_flag
-                dyn = fit_law_contact_times(law, v[use_t], e[use_t], cor.contact_time_s[use_t], m, start=dyn.params)
+            flag[np.flatnonzero(timed)[f]] = True
+            if exclude and f.any():
+                excluded |= flag
+                use = timed & ~flag
+                dyn = fit_law_contact_times(law, v[use], e[use], cor.contact_time_s[use], m, start=dyn.params)
         except FitError as exc:
             raise _at(exc, cor.path) from None
+    return _ContactTimeStep(dyn, flag, use, excluded, outliers)
 
-    # 3. static tests
-    st = ball = None
-    st_flag = np.zeros(len(static) if static is not None else 0, bool)
-    use_bos = use_ball = None
-    if static is not None:
-        for spec in SPECIMENS:
-            mk = static.mask(spec)
-            if not mk.any() or (spec == "ball_on_strings" and law_source == "dynamic"):
-                continue
-            x, F = static.deflection_m[mk], static.force_n[mk]
-            try:
-                fit = fit_law_static(law, x, F)
-                f, rec = _outliers(static.path, static.line[mk], f"force_n ({spec})", F, fit.residuals,
-                                   len(fit.names), exclude_outliers)
-                outliers += rec
-                st_flag[np.flatnonzero(mk)[f]] = True
-                use = mk & ~(st_flag if exclude_outliers else np.zeros_like(st_flag))
-                if exclude_outliers and f.any():
-                    fit = fit_law_static(law, static.deflection_m[use], static.force_n[use], start=fit.params)
-            except FitError as exc:
-                raise FitError(f"{spec} points: {exc.problem}", file=static.path) from None
-            if spec == "ball":
-                ball, use_ball = fit, use
-            else:
-                st, use_bos = fit, use
 
-    # 4. which law to store
+@dataclass(frozen=True, eq=False)
+class _StaticStep:
+    """3. The laws of the static tests: ball + strings and the ball alone, their outliers and used points."""
+
+    fit: LawFit | None
+    ball: LawFit | None
+    flag: np.ndarray
+    use_bos: np.ndarray | None
+    outliers: list
+
+
+def _static_step(static, law, law_source, exclude) -> _StaticStep:
+    st = ball = use_bos = None
+    flag = np.zeros(len(static) if static is not None else 0, bool)
+    outliers = []
+    for spec in (SPECIMENS if static is not None else ()):
+        mk = static.mask(spec)
+        if not mk.any() or (spec == "ball_on_strings" and law_source == "dynamic"):
+            continue
+        x, F = static.deflection_m[mk], static.force_n[mk]
+        try:
+            fit = fit_law_static(law, x, F)
+            f, rec = _outliers(static.path, static.line[mk], f"force_n ({spec})", F, fit.residuals,
+                               len(fit.names), exclude)
+            outliers += rec
+            flag[np.flatnonzero(mk)[f]] = True
+            use = mk & ~(flag if exclude else np.zeros_like(flag))
+            if exclude and f.any():
+                fit = fit_law_static(law, static.deflection_m[use], static.force_n[use], start=fit.params)
+        except FitError as exc:
+            raise FitError(f"{spec} points: {exc.problem}", file=static.path) from None
+        if spec == "ball":
+            ball = fit
+        else:
+            st, use_bos = fit, use
+    return _StaticStep(st, ball, flag, use_bos, outliers)
+
+
+@dataclass(frozen=True, eq=False)
+class _LawStep:
+    """4. Which law is stored: its source, the combined fit and the static-vs-dynamic disagreement."""
+
+    source: str
+    chosen: LawFit
+    combined: LawFit | None
+    disagreement: Disagreement | None
+
+
+def _law_step(cor, static, law, law_source, m, efit, ct: _ContactTimeStep, st: _StaticStep) -> _LawStep:
+    dyn, sfit = ct.fit, st.fit
     if law_source == "auto":
-        source = "combined" if (dyn and st) else "dynamic" if dyn else "static" if st else None
+        source = "combined" if (dyn and sfit) else "dynamic" if dyn else "static" if sfit else None
     else:
         source = law_source
     if source is None:
         raise FitError("no contact_time_s values in the COR tests and no static ball_on_strings points: the "
                        "restoring-force law cannot be fitted (add contact times, give --static, or use "
                        "'modalid stringbed --default')", file=cor.path)
-    need = {"dynamic": dyn is not None, "static": st is not None, "combined": dyn is not None and st is not None}
+    need = {"dynamic": dyn is not None, "static": sfit is not None, "combined": dyn is not None and sfit is not None}
     if not need[source]:
         what = {"dynamic": "contact_time_s values in the COR tests", "static": "static ball_on_strings points",
                 "combined": "both contact times and static ball_on_strings points"}[source]
         raise FitError(f"law source '{source}' needs {what}", file=cor.path)
-    comb = None
-    disagreement = None
-    if dyn is not None and st is not None:
+    comb = disagreement = None
+    if dyn is not None and sfit is not None:
+        v, e, use_t = cor.inbound_speed_m_per_s, cor.e_bg, ct.use
         try:
-            comb = fit_law_combined(law, dyn, st, v[use_t], e[use_t], cor.contact_time_s[use_t], m,
-                                    static.deflection_m[use_bos], static.force_n[use_bos])
+            comb = fit_law_combined(law, dyn, sfit, v[use_t], e[use_t], cor.contact_time_s[use_t], m,
+                                    static.deflection_m[st.use_bos], static.force_n[st.use_bos])
         except FitError as exc:
             raise _at(exc, cor.path) from None
         mid = 0.5 * (efit.speed_min_m_per_s + efit.speed_max_m_per_s)
-        disagreement = compare_laws(dyn, st, mid, float(efit(mid)), m)
+        disagreement = compare_laws(dyn, sfit, mid, float(efit(mid)), m)
         if disagreement.sigma > DISAGREEMENT_SIGMA:
             warnings.warn(f"the static and dynamic fits of the {law} law are {disagreement.sigma:.1f} sigma apart "
                           f"(contact time at {mid:.1f} m/s differs by "
                           f"{100 * disagreement.contact_time_relative:+.1f} %)"
-                          f"; the stored law is the {source} fit", PhysicsWarning, stacklevel=2)
-    chosen = {"dynamic": dyn, "static": st, "combined": comb}[source]
+                          f"; the stored law is the {source} fit", PhysicsWarning, stacklevel=3)
+    chosen = {"dynamic": dyn, "static": sfit, "combined": comb}[source]
+    return _LawStep(source, chosen, comb, disagreement)
 
-    # 5. split check: the ball alone must deflect less than ball + strings
-    if ball is not None:
-        Fmax = []
-        if timed.any():
-            _, _, Fm = cor_quantities(v[timed], cor.rebound_speed_m_per_s[timed], cor.contact_time_s[timed], m)
-            Fmax.append(float(np.max(Fm)) * math.pi / 2)
-        if static is not None:
-            Fmax.append(float(np.max(static.force_n)))
-        Fgrid = np.linspace(0.0, max(Fmax), 200)[1:]
-        xb = LAWS[law].deflection(Fgrid, **ball.params)
-        xt = LAWS[law].deflection(Fgrid, **chosen.params)
-        if np.any(xb >= xt):
-            Fbad = float(Fgrid[np.argmax(xb >= xt)])
-            warnings.warn(f"the ball's own law deflects as much as ball + strings from {Fbad:.0f} N on: splitting "
-                          f"the deformation would give no string deformation there", PhysicsWarning, stacklevel=2)
 
-    sb = _stringbed(chosen, efit, ball, m, cor, static, source, excluded, tc_flag, e_flag_of(outliers, cor),
-                    st_flag, keep_tests)
+def _check_split(cor, static, law, m, ball: LawFit, chosen: LawFit) -> None:
+    """5. The ball alone must deflect less than ball + strings at every force of the tests (else a warning)."""
+    timed = cor.has_contact_time
+    v = cor.inbound_speed_m_per_s
+    Fmax = []
+    if timed.any():
+        _, _, Fm = cor_quantities(v[timed], cor.rebound_speed_m_per_s[timed], cor.contact_time_s[timed], m)
+        Fmax.append(float(np.max(Fm)) * math.pi / 2)
+    if static is not None:
+        Fmax.append(float(np.max(static.force_n)))
+    Fgrid = np.linspace(0.0, max(Fmax), 200)[1:]
+    xb = LAWS[law].deflection(Fgrid, **ball.params)
+    xt = LAWS[law].deflection(Fgrid, **chosen.params)
+    if np.any(xb >= xt):
+        Fbad = float(Fgrid[np.argmax(xb >= xt)])
+        warnings.warn(f"the ball's own law deflects as much as ball + strings from {Fbad:.0f} N on: splitting "
+                      f"the deformation would give no string deformation there", PhysicsWarning, stacklevel=3)
 
-    # 6. the time domain's law, by integrating the same tests
-    tdf = None
-    if timedomain_law:
-        for name, val, known in (("time-domain elastic law", timedomain_elastic, ELASTIC_LAWS),
-                                 ("time-domain hysteresis law", timedomain_damping, DAMPING_LAWS)):
-            if val != "auto" and val not in known:
-                raise FitError(f"unknown {name} {val!r}; known: auto, {', '.join(known)}")
-        use = ~excluded
-        xs = fs = None
-        if static is not None and law_source != "dynamic" and use_bos is not None and use_bos.any():
-            xs, fs = static.deflection_m[use_bos], static.force_n[use_bos]
-        if np.isfinite(cor.contact_time_s[use]).any() or xs is not None:
-            what = f"integration of {int(use.sum())} COR test(s) in {cor.path}"
-            if xs is not None:
-                what += f" and {len(xs)} static point(s) in {static.path}"
-            try:
-                tdf = fit_dynamic_law(v[use], cor.rebound_speed_m_per_s[use], cor.contact_time_s[use], m,
-                                      static_deflection_m=xs, static_force_n=fs, elastic=timedomain_elastic,
-                                      damping=timedomain_damping, source=what)
-            except FitError as exc:
-                raise FitError(f"time-domain law: {exc.problem}", file=cor.path) from None
-            sb = dataclasses.replace(sb, dynamic=tdf.law)
-    settings = {"ball_mass_kg": m, "law": law, "e_bg_model": e_bg_model, "law_source": law_source,
-                "exclude_outliers": bool(exclude_outliers), "outlier_min_z": OUTLIER_Z,
-                "timedomain_law": bool(timedomain_law), "timedomain_elastic": timedomain_elastic,
-                "timedomain_damping": timedomain_damping}
-    return StringBedFit(stringbed=sb, cor=cor, static=static, e_bg_fit=efit, dynamic_fit=dyn, static_fit=st,
-                        combined_fit=comb, ball_fit=ball, law_fit=chosen, law_source=source,
-                        disagreement=disagreement, outliers=tuple(outliers), settings=settings, timedomain_fit=tdf)
+
+def _timedomain_step(cor, static, law_source, m, excluded, use_bos, elastic, damping) -> DynamicFit | None:
+    """6. The time domain's law, by integrating the same tests (excluded tests stay excluded)."""
+    for name, val, known in (("time-domain elastic law", elastic, ELASTIC_LAWS),
+                             ("time-domain hysteresis law", damping, DAMPING_LAWS)):
+        if val != "auto" and val not in known:
+            raise FitError(f"unknown {name} {val!r}; known: auto, {', '.join(known)}")
+    use = ~excluded
+    xs = fs = None
+    if static is not None and law_source != "dynamic" and use_bos is not None and use_bos.any():
+        xs, fs = static.deflection_m[use_bos], static.force_n[use_bos]
+    if not (np.isfinite(cor.contact_time_s[use]).any() or xs is not None):
+        return None
+    what = f"integration of {int(use.sum())} COR test(s) in {cor.path}"
+    if xs is not None:
+        what += f" and {len(xs)} static point(s) in {static.path}"
+    try:
+        return fit_dynamic_law(cor.inbound_speed_m_per_s[use], cor.rebound_speed_m_per_s[use],
+                               cor.contact_time_s[use], m, static_deflection_m=xs, static_force_n=fs,
+                               elastic=elastic, damping=damping, source=what)
+    except FitError as exc:
+        raise FitError(f"time-domain law: {exc.problem}", file=cor.path) from None
 
 
 def e_flag_of(outliers, cor: CorTests) -> np.ndarray:
