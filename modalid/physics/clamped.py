@@ -254,14 +254,15 @@ def _separate(force, ep, dp, U, h, m, s, n):
     xs, fs = np.maximum(s["xmax"], 1e-12), np.maximum(s["fmax"], 1e-12)
     x0, v0, a0, hi_h, fu0 = s["x0"], s["v0"], s["F0"] * minv, h[i], s["fu0"]
 
-    def state(s_):
-        return _rk4(force, x0, v0, s_ * hi_h, ei, di, a0, minv)
+    def state(s_, j=slice(None)):
+        return _rk4(force, x0[j], v0[j], s_ * hi_h[j], _at(ei, j), _at(di, j), a0[j], minv)
 
-    # x returning to zero (a smooth crossing of x(s))
+    # x returning to zero (a smooth crossing of x(s)): Newton on the partial step, dx/ds = h x'
     sx = np.ones(i.size)
     xr = s["x1"] <= 0
     if xr.any():
-        sx = np.where(xr, _illinois(lambda s_: state(s_)[0] / xs, x0 / xs, np.where(xr, s["x1"] / xs, -1.0)), 1.0)
+        j = np.flatnonzero(xr)
+        sx[j] = _x_root(lambda s_, k=slice(None): state(s_, j[k]), x0[j], s["x1"][j], hi_h[j], xs[j])
     xe, ve = state(sx)
     fue = force(xe, ve, ei, di)[1]
     # ... unless the force F_el + F_h vanished first (a dashpot pulling: the ball leaves with x > 0).  At x = 0 a
@@ -274,8 +275,10 @@ def _separate(force, ep, dp, U, h, m, s, n):
     f_end = np.where(early, fup, fue)
     fr = np.where(xr, (fue < -1e-9 * fs) | early, fue <= 0)
     if fr.any():
-        sf = _illinois(lambda s_: force(*state(s_ * s_end), ei, di)[1] / fs, fu0 / fs, np.where(fr, f_end / fs, -1.0))
-        sx = np.where(fr, sf * s_end, sx)
+        j = np.flatnonzero(fr)
+        ej, dj, fj = _at(ei, j), _at(di, j), fs[j]
+        sx[j] = s_end[j] * _illinois(lambda s_: force(*state(s_ * s_end[j], j), ej, dj)[1] / fj, fu0[j] / fj,
+                                     f_end[j] / fj)
         xe, ve = state(sx)
     xe = np.maximum(xe, 0.0)
     out["contact_time_s"][i] = s["t"] + sx * hi_h
@@ -287,6 +290,31 @@ def _separate(force, ep, dp, U, h, m, s, n):
     out["hysteresis_energy_j"][i] = 0.5 * m * (U[i] ** 2 - ve ** 2) - strain_energy(force.el, ei, xe)
     out["separated"][i] = True
     return out
+
+
+def _at(params, j):
+    return {k: a_[j] for k, a_ in params.items()}
+
+
+def _x_root(state, x0, x1, h, scale, iters=12, tol=1e-13):
+    """Fraction s in (0, 1] of the step where x(s) of the partial RK4 step returns to zero (x0 > 0 >= x1).
+
+    ``state(s, k)`` is the partial step's (x, x') at fractions s of rows k.  Newton with dx/ds = h x'(s)
+    from the linear guess (the partial step's own derivative differs from h x' at O(h^4), so it converges to
+    ``tol`` in 3-5 steps); a row where it does not (x' >= 0 at an iterate) is left to the Illinois method.
+    """
+    s_ = np.clip(x0 / (x0 - x1), 0.0, 1.0)
+    for _ in range(iters):
+        x, v = state(s_)
+        ok = v < 0
+        step = np.where(ok, x / np.where(ok, h * v, -1.0), 0.0)
+        s_ = np.clip(s_ - step, 0.0, 1.0)
+        if np.all(ok & (np.abs(step) <= tol)):
+            return s_
+    bad = np.flatnonzero(~ok | (np.abs(step) > tol))
+    if bad.size:   # pragma: no cover - Newton converges on every law of DAMPINGS
+        s_[bad] = _illinois(lambda q: state(q, bad)[0] / scale[bad], x0[bad] / scale[bad], x1[bad] / scale[bad])
+    return s_
 
 
 def _illinois(g, g_lo, g_hi, iters=40, tol=1e-9):

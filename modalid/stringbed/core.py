@@ -56,7 +56,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-from scipy import optimize, special, stats
+from scipy import optimize, special
 
 from modalid.errors import FitError
 from modalid.physics.contact import contact_constant, contact_stiffness, contact_time_of_law
@@ -516,7 +516,7 @@ def outlier_threshold(n, n_params=1) -> float:
     dof = int(n) - int(n_params) - 1
     if dof < 1:
         return math.inf
-    return max(OUTLIER_Z, float(stats.t.isf(0.025 / int(n), dof)))
+    return max(OUTLIER_Z, float(-special.stdtrit(dof, 0.025 / int(n))))
 
 
 def flag_outliers(residuals, n_params) -> np.ndarray:
@@ -567,9 +567,9 @@ def compare_laws(dynamic: LawFit, static: LawFit, speed_m_per_s, e_bg, ball_mass
     except np.linalg.LinAlgError:
         chi2 = math.inf
     dof = len(names)
-    p = float(stats.chi2.sf(chi2, dof))
+    p = float(special.chdtrc(dof, chi2))   # chi-square survival (scipy.stats.chi2.sf, without importing stats)
     # in log space, so that a p-value below the smallest double still gives a finite number of sigma
-    log_p = float(stats.chi2.logsf(chi2, dof)) if math.isfinite(chi2) else -math.inf
+    log_p = (math.log(p) if p > 0 else -math.inf) if math.isfinite(chi2) else -math.inf
     if log_p == -math.inf and math.isfinite(chi2):      # the leading term of Q(a, y) for y >> a (a = dof/2)
         a, y = dof / 2.0, chi2 / 2.0
         log_p = (a - 1.0) * math.log(y) - y - math.lgamma(a)
