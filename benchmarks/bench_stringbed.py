@@ -72,8 +72,11 @@ def clamped_ivp(elastic, ep, damping, dp, U, m):
     return -s.y[1, -1] / U, s.t[-1]
 
 
-def baseline_fit(v, e, tc, theta0):
-    """least_squares with forward differences, one solve_ivp per test per evaluation; (theta, evaluations)."""
+def baseline_fit(v, e, tc, theta0, sigma):
+    """least_squares with forward differences, one solve_ivp per test per evaluation; (theta, evaluations).
+
+    The residuals are the toolkit's, (e - e_i) / s_e and (Tc / Tc_i - 1) / s_T, at the residual scales the
+    toolkit's fit ended with, so that both minimise the same sum."""
     from scipy import optimize
     fam = Family(*FAMILY)
     calls = [0]
@@ -82,7 +85,7 @@ def baseline_fit(v, e, tc, theta0):
         calls[0] += 1
         ep, dp = fam.split({k: float(x) for k, x in fam.values(theta).items()})
         out = np.array([clamped_ivp(fam.elastic, ep, fam.damping, dp, u, M_B) for u in v])
-        return np.concatenate([(out[:, 0] - e) / SIGMA_START[0], (out[:, 1] / tc - 1.0) / SIGMA_START[1]])
+        return np.concatenate([(out[:, 0] - e) / sigma[0], (out[:, 1] / tc - 1.0) / sigma[1]])
 
     lo, hi = [-np.inf, -np.inf, -np.inf, 0.0], [np.inf, np.inf, np.inf, 3.0]
     sol = optimize.least_squares(res, theta0, bounds=(lo, hi), method="trf", xtol=1e-10, ftol=1e-10, gtol=1e-10,
@@ -161,7 +164,7 @@ def main():
     t_one, one = timed(lambda: fit_dynamic_law(v, vr, tc, M_B, elastic=FAMILY[0], damping=FAMILY[1]), args.repeat)
     theta0 = toolkit_start(v, e, tc)
     t0 = time.perf_counter()
-    theta_b, nfev = baseline_fit(v, e, tc, theta0)
+    theta_b, nfev = baseline_fit(v, e, tc, theta0, (one.sigma["e_bg"], one.sigma["contact_time_relative"]))
     t_base = time.perf_counter() - t0
     fam = Family(*FAMILY)
     base = {k: float(x) for k, x in fam.values(theta_b).items()}

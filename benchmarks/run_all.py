@@ -14,6 +14,7 @@ HERE = Path(__file__).resolve().parent
 BENCHES = [
     ("impact predict, 1 mm face grid vs a Python loop", ["bench_predict.py"]),
     ("time-domain impacts, batched vs one solve_ivp per impact", ["bench_timedomain.py"]),
+    ("modalid stringbed: the dynamic law vs a solve_ivp fit, start-up, a 10^5-test campaign", ["bench_stringbed.py"]),
     ("modalid fit vs sdypy-EMA, 60 FRFs: a beam and a racket with a close pair", ["bench_fit.py", "--orders", "100", "200"]),
 ]
 
