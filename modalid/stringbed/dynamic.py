@@ -51,9 +51,14 @@ tests cannot tell apart, are told apart by the static tests when given: the one
 whose F_el meets them best; Kass & Raftery 1995).  Parameters are fitted on a log scale
 (p - 1 for a power exponent; the damping exponent n linearly in [0, 4]) by
 trust-region least squares with a Jacobian from forward differences, all
-perturbed parameter sets integrated in one vectorised batch.  Covariance
+perturbed parameter sets integrated in the batch of the residuals themselves
+(:class:`modalid.stringbed.dynamic_problem.Problem`); the families' first fits stop at
+a relative cost change of SCREEN_TOL, the chosen family's refit at 1e-10.  Covariance
 s^2 (J^T J)^-1 with s^2 the weighted residual variance (m - p degrees of
-freedom), mapped to the stored parameters.
+freedom), mapped to the stored parameters.  More than MAX_TESTS tests (a
+high-speed-camera campaign) are thinned to MAX_TESTS, evenly spread over the
+speeds, with a note: a law of 4-5 parameters gains nothing from more but
+narrower standard errors.
 
 References
 ----------
