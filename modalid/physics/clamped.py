@@ -27,7 +27,7 @@ by partial RK4 steps from the step's start (so the contact time is not quantised
 step).  Peak force and largest deformation are the largest step samples, refined by the
 parabola through the three samples around them.  RK4's global error is O((h / Tc)^4):
 with 60 steps a contact time, Tc to about 1e-7 and e to about 1e-8 relative
-(tests/modalid/test_stringbed_dynamic.py against scipy's solve_ivp).
+(tests/modalid/stringbed/test_dynamic.py against scipy's solve_ivp).
 
 References
 ----------
