@@ -136,6 +136,9 @@ RANGES: dict[str, Range] = {
                        "x from the butt, 0 to the racket's length (at most 1 m)", _LENGTH, zero_ok=True),
     "point_y_m": Range("point on a racket", "m", (-0.3, 0.3), (-0.3, 0.3),
                        "y across the racket, within +-0.3 m", _LENGTH, zero_ok=True),
+    "structure_point_m": Range("point of a tested structure", "m", (-100.0, 100.0), (-100.0, 100.0),
+                               "any structure within 100 m: the largest ground vibration tests, of aircraft, span "
+                               "about 80 m", _LENGTH),
     "grid_step_m": Range("grid step over a racket face", "m", (0.0, 0.1), (0.0005, 0.02),
                          "1-20 mm usually; at most 0.1 m", _LENGTH),
     "natural_frequency_hz": Range("natural frequency of a racket", "Hz", (0.0, 50000.0), (10.0, 10000.0),
@@ -211,31 +214,42 @@ def check(key: str, value, *, file=None, place=None, error=InputError, warn: boo
     return v
 
 
-def check_column(table, column: str, key: str | None = None, warn: bool = True) -> None:
+def _possible(r: Range, vals: np.ndarray) -> np.ndarray:
+    """:meth:`Range.is_possible` of every value at once."""
+    lo, hi = r.possible
+    return ((lo <= vals) if r.zero_ok else (lo < vals)) & (vals <= hi)
+
+
+def check_column(table, column: str, key: str | None = None, warn: bool = True, refuse: bool = True) -> None:
     """Check every cell of a numeric column of a :class:`modalid.io.table.Table` (line-numbered refusals).
 
-    An unusual value is warned once for the column (its first line and how many lines).
+    An unusual value is warned once for the column (its first line and how many lines).  With
+    ``refuse=False`` (a coordinate of any structure, checked against a racket's range: the points of
+    ``modalid frf`` and ``modalid fit``) a value impossible for a racket is warned the same way instead of
+    refused; only a value no tested structure has (``structure_point_m``: a table in mm) is refused.
     """
     key = key or column
     if column not in table:
         return
     vals = np.asarray(table[column], dtype=float)
     r = RANGES[key]
-    lo, hi = r.possible
     with np.errstate(invalid="ignore"):
         # the reader's own sign check names a non-positive value; NaN is an empty optional cell
-        seen = np.isfinite(vals) & ~((vals <= 0) & (lo >= 0))
-        possible = ((lo <= vals) if r.zero_ok else (lo < vals)) & (vals <= hi)
+        seen = np.isfinite(vals) & ~((vals <= 0) & (r.possible[0] >= 0))
+        possible = _possible(r, vals)
         usual = (r.usual[0] <= vals) & (vals <= r.usual[1])
-    bad = seen & ~possible
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise table.refuse(i, column, problem(key, vals[i]))
-    odd = seen & ~usual if warn else np.zeros(vals.shape, bool)
+        hard = seen & ~possible if refuse else seen & ~possible & ~_possible(RANGES["structure_point_m"], vals)
+    if hard.any():       # checked for every cell at once: the first line that fails is named
+        i = int(np.argmax(hard))
+        raise table.refuse(i, column, problem(key, vals[i]) if refuse else problem("structure_point_m", vals[i]))
+    odd = seen & (~possible | ~usual) if (warn or not refuse) else np.zeros(vals.shape, bool)
     n_unusual = int(odd.sum())
     first_unusual = int(np.argmax(odd)) if n_unusual else None
     if n_unusual:
-        u = unusual(key, vals[first_unusual])
+        p = problem(key, vals[first_unusual])
+        v = vals[first_unusual]
+        u = (f"{_fmt(v)} {r.unit} is beyond a racket ({r.text}); kept as given: any structure may be measured and "
+             f"fitted, a racket model ('modalid build', 'modalid campaign') refuses it" if p else unusual(key, v))
         more = f" (and {n_unusual - 1} more line(s))" if n_unusual > 1 else ""
         warnings.warn(f"{table.path}: line {int(table.line[first_unusual])}, column '{column}'{more}: {u}",
                       PhysicsWarning, stacklevel=2)
