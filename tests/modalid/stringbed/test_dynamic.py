@@ -10,7 +10,9 @@ import pytest
 
 from modalid.errors import FitError
 from modalid.model.file import read_model
-from modalid.stringbed.dynamic import fit_dynamic_law, hunt_crossley_number, integrate_clamped
+from modalid.physics.clamped import integrate_clamped
+from modalid.physics.laws import hunt_crossley_number
+from modalid.stringbed.dynamic import fit_dynamic_law
 
 from tests.support import dynamic_truth as dt  # noqa: E402
 
