@@ -15,3 +15,7 @@ SENSE = {"V_B": "above", "e": "above", "e_r": "above", "twist": "below", "vibrat
 MAP_QUANTITIES = tuple(SENSE)
 #: grid step of the comparison of the two methods across the face [m]
 DEFAULT_METHODS_GRID_STEP_M = 0.01
+#: grid step of the explorer's face maps [m]: twice the map's, so that four rackets at three ball speeds stay small
+DEFAULT_EXPLORE_STEP_M = 0.005
+#: most ball speeds the explorer precomputes (each adds its maps to the page)
+MAX_SPEEDS = 6

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from modalid.errors import InputError
+from impact.defaults import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS  # noqa: F401  (re-exported)
 
 
 @dataclass(frozen=True)
@@ -59,9 +60,6 @@ QUANTITIES = (
     Quantity("twist", "twist_angle_rad", "twist angle about the long axis", "deg", 180.0 / math.pi, "below"),
 )
 QUANTITY_KEYS = tuple(q.key for q in QUANTITIES)
-#: the page's default grid step: twice the map's, so that four rackets at three ball speeds stay small
-DEFAULT_EXPLORE_STEP_M = 0.005
-MAX_SPEEDS = 6
 
 
 @dataclass(frozen=True, eq=False)

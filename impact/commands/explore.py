@@ -28,7 +28,7 @@ def _speeds(text):
 
 
 def configure(p):
-    from impact.analysis.explore_data import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS
+    from impact.defaults import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS
     p.add_argument("rackets", nargs="+", metavar="RACKET.h5", help="racket model files to explore")
     p.add_argument("--reference", metavar="REF.h5",
                    help="the reference racket of the sweet areas (default: the first racket); it may be one of "
