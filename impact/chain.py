@@ -20,7 +20,8 @@ once (NumPy arrays, no Python loop over points):
 Flags per point: ``rigid`` (no /modal group), ``cor_clamped``,
 ``speed_outside_tested_range`` (U outside the string bed's tested speeds),
 ``outside_face`` (outside the head ellipse: no values, NaN, except x, y and
-the ball speed).  A linear e_BG(U) extrapolated outside its tested range is
+the ball speed), ``shape_extrapolated`` (farther than 50 mm from every measured
+point: :mod:`impact.shapes`).  A linear e_BG(U) extrapolated outside its tested range is
 clipped to [0, 1] (such points carry ``speed_outside_tested_range``).  The twist
 angle and rate carry the sign of y.
 """
@@ -95,6 +96,8 @@ def predict(racket, points, conditions: Conditions | None = None, *,
         pred = predict_timedomain(model, xy, conditions)
     else:
         pred = _predict_approximate(model, xy, conditions, keep_point_amplitudes)
+    from impact.shapes import flag_extrapolated
+    pred = flag_extrapolated(pred, model)               # shapes farther than the stated distance from every point
     from impact.invariants import check_before_writing
     check_before_writing(pred, model, None if isinstance(racket, RacketModel) else racket)   # energy never created
     return pred

@@ -20,7 +20,7 @@ QUANTITY_ALIASES = {
     "vibration": "vibration_energy_j", "Tc": "contact_time_s", "M_r": "reduced_mass_kg",
 }
 
-FLAG_WORDS = ("rigid", "cor_clamped", "speed_outside_tested_range", "outside_face")
+FLAG_WORDS = ("rigid", "cor_clamped", "speed_outside_tested_range", "outside_face", "shape_extrapolated")
 
 
 @dataclass(frozen=True, eq=False)

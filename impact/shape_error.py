@@ -135,3 +135,61 @@ def perturbations(sigma, n_replicas: int, query_xy_m=None, point_xy_m=None) -> n
         w /= np.sqrt((w ** 2).sum(axis=1, keepdims=True))
         out[:, a:a + step] = sigma[None, a:a + step] * np.einsum("qf,rfm->rqm", w, xi)
     return out
+
+
+def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
+    """sigma (n_query, m) [1/sqrt(kg)]: the estimated error of the one shape field (:mod:`impact.shapes`).
+
+    The field's own blend of the two estimates: inside the face points' hull (w = 0) the
+    face estimate of :func:`interpolation_sigma` (the face spline there, its leave-one-out
+    over the face points); outside it, w -> 1, the same leave-one-out estimate of the whole
+    field over ALL its points, face and frame (each point left out of the field in turn),
+    growing with the distance to the nearest point of all of them.
+
+    Parameters
+    ----------
+    point_xy_m : array_like (n_points, 2)   measured points, face and frame [m]
+    mode_shape : array_like (n_points, m)   the shapes there [1/sqrt(kg)]
+    face_mask : array_like of bool (n_points,)
+    query_xy_m : array_like (n, 2)          where the shapes are interpolated [m]
+
+    Returns
+    -------
+    ndarray (n, m)
+        Zero at the measured points.
+    """
+    from impact.shapes import ShapeField
+    xy = np.asarray(point_xy_m, float).reshape(-1, 2)
+    phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
+    face = np.asarray(face_mask, bool).reshape(-1)
+    q = np.asarray(query_xy_m, float).reshape(-1, 2)
+    field = ShapeField(xy, phi, face)
+    inner = field.inner_mask
+    sig = interpolation_sigma(xy[inner], phi[inner], q)
+    w = field.weight(q)
+    if not np.any(w > 0) or xy.shape[0] < 4:
+        return sig
+    r, d = _field_leave_one_out(xy, phi, face)
+    h = spacing(xy)
+    c = np.sqrt(np.mean(r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT), axis=0))
+    dq = field.nearest_m(q)
+    outer = np.minimum((dq / h) ** GROWTH_EXPONENT, SIGMA_GROWTH_CAP)[:, None] * c[None, :]
+    return (1.0 - w)[:, None] * sig + w[:, None] * outer
+
+
+def _field_leave_one_out(xy, phi, face):
+    """Leave-one-out misses (n_used, m) of the whole field and the nearest-point distances (n_used,) [m]."""
+    from impact.shapes import ShapeField
+    n = xy.shape[0]
+    dist = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
+    np.fill_diagonal(dist, np.inf)
+    idx = np.arange(n) if n <= MAX_LOO_POINTS else np.unique(np.linspace(0, n - 1, MAX_LOO_POINTS).round().astype(int))
+    keep_any = []
+    r = []
+    for i in idx:
+        keep = np.arange(n) != i
+        if not face[keep].any():
+            continue
+        r.append(phi[i] - ShapeField(xy[keep], phi[keep], face[keep])(xy[i:i + 1])[0])
+        keep_any.append(i)
+    return np.array(r).reshape(len(keep_any), phi.shape[1]), dist[np.array(keep_any, int)].min(axis=1)

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from impact import contact, massprops, restitution, shape_error, stability, swing, vibration
+from impact.shapes import ShapeField
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
@@ -195,20 +196,20 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
     if rigid:
         e1 = np.zeros((R, x.size))
     else:
-        mask = modal.face_mask
+        n_pts = modal.point_xy_m.shape[0]
         if inputs.mode_shape is None:
-            phi_face = np.broadcast_to(np.asarray(modal.mode_shape)[mask][None], (R, int(mask.sum()), modal.n_modes))
+            phi_all = np.broadcast_to(np.asarray(modal.mode_shape)[None], (R, n_pts, modal.n_modes))
             freq = np.broadcast_to(modal.natural_frequency_hz[None], (R, modal.n_modes))
         else:
-            phi_face = inputs.mode_shape[:, mask, :]
+            phi_all = inputs.mode_shape
             freq = inputs.frequency_hz
-        m = modal.n_modes
-        stack = np.moveaxis(phi_face, 0, 1).reshape(int(mask.sum()), R * m)    # (n_face, R m): linear in the shapes
-        phi_j = vibration.FaceShapes(modal.point_xy_m[mask], stack)(np.column_stack([x, y]))
+        m, mask = modal.n_modes, modal.face_mask
+        stack = np.moveaxis(phi_all, 0, 1).reshape(n_pts, R * m)    # (n_points, R m): linear in the shapes
+        phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask)(np.column_stack([x, y]))
         phi_j = np.moveaxis(phi_j.reshape(x.size, R, m), 1, 0)                 # (R, n_on, m)
         if shape_interpolation:                     # the error between the measured points (impact.shape_error)
-            sig = shape_error.interpolation_sigma(modal.point_xy_m[mask], np.asarray(modal.mode_shape)[mask],
-                                                  np.column_stack([x, y]))
+            sig = shape_error.field_sigma(modal.point_xy_m, np.asarray(modal.mode_shape), modal.face_mask,
+                                          np.column_stack([x, y]))
             phi_j = phi_j + shape_error.perturbations(sig, R, np.column_stack([x, y]), modal.point_xy_m[mask])
         S = vibration.half_sine_spectrum(freq[:, None, :], f_max[..., None], tc[..., None])
         e1 = vibration.vibration_energy(phi_j, S)

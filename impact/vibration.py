@@ -231,10 +231,15 @@ class FaceShapes:
         return self._rbf(s[:, None])
 
 
-def face_shapes(modal) -> FaceShapes:
-    """The :class:`FaceShapes` interpolator of a :class:`modalid.data.ModalModel`."""
-    mask = modal.face_mask
-    return FaceShapes(modal.point_xy_m[mask], modal.mode_shape[mask])
+def face_shapes(modal):
+    """The shapes at impact points of a :class:`modalid.data.ModalModel`: its one shape field.
+
+    :class:`impact.shapes.ShapeField` through every point of the model, face and frame: the
+    :class:`FaceShapes` spline through the face points inside them (unchanged there), the
+    frame points towards the rim.  Called with points (n, 2) [m] like :class:`FaceShapes`.
+    """
+    from impact.shapes import shape_field
+    return shape_field(modal)
 
 
 def shapes_at(modal, props, xy_m) -> np.ndarray:
@@ -251,8 +256,9 @@ def shapes_at(modal, props, xy_m) -> np.ndarray:
 
     Notes
     -----
-    Thin-plate-spline interpolation of the face points (see the module
-    docstring); exact at the face points.
+    The one shape field (:func:`face_shapes`, :mod:`impact.shapes`): the
+    thin-plate spline through the face points inside them, every measured
+    point towards the rim; exact at every model point.
     """
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
     if modal is None:

@@ -76,8 +76,14 @@ class WhatIf:
         row("I_GY (about the CG)", "kg cm^2", 1e4, b.inertia_cg_kg_m2, a.inertia_cg_kg_m2, 1)
         if b.inertia_grip_kg_m2 is not None:
             row("I_GR (about the grip axis)", "kg cm^2", 1e4, b.inertia_grip_kg_m2, a.inertia_grip_kg_m2, 1)
+        mod = self.modification
         for k, (f0, f1) in enumerate(zip(self.base_frequency_hz, self.new_frequency_hz)):
-            out.append(f"{'mode ' + str(k + 1):<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)")
+            line = f"{'mode ' + str(k + 1):<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)"
+            if mod is not None and mod.truncation_error.size == len(self.new_frequency_hz):
+                base = int(mod.base_index[k])
+                line += (f", loading {mod.mass_loading[base]:.4f}, est. error -{mod.truncation_error[k] * f1:.2f} Hz "
+                         f"truncation, +-{mod.shape_error[k] * f1:.2f} Hz shape at the masses")
+            out.append(line)
         if self.tension_after_n is not None:
             out.append(f"{'string tension':<26} {self.tension_before_n:.1f} -> {self.tension_after_n:.1f} N "
                        f"(string bed refitted, max deflection error {self.tension_fit_error:.1%})")

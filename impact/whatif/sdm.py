@@ -65,15 +65,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
+from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M
 from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
 
 N_RIGID = 3
+#: left-out modes summed in the truncation estimate (:func:`truncation_error`)
+TRUNCATION_TERMS = 400
 #: a mass farther than this from every model point has extrapolated shapes (a warning) [m]
-EXTRAPOLATION_WARNING_M = 0.05
+EXTRAPOLATION_WARNING_M = EXTRAPOLATION_M
 #: a mass outside the model points' convex hull by more than this has extrapolated shapes [m]
-#: (tape on the rim between two measured frame points lies a few mm outside their chord)
-HULL_TOLERANCE_M = 0.01
+HULL_TOLERANCE_M = HULL_TOLERANCE_M
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,13 @@ class Modification:
         Size of the modal basis (3 rigid-body + N identified modes).
     highest_mode_hz : float
         The highest identified frequency: the truncation of the basis [Hz] (NaN without modes).
+    truncation_error : ndarray (n_modes,)
+        Estimated relative frequency error of each new mode from the truncation [-], >= 0: the
+        new frequency is an upper bound, the true one about f' (1 - truncation_error)
+        (:func:`truncation_error`).
+    shape_error : ndarray (n_modes,)
+        Estimated standard deviation of each new frequency, relative [-], from the error of the
+        interpolated shapes at the masses (:func:`shape_frequency_error`).
     """
 
     modal: ModalModel | None
@@ -99,6 +108,8 @@ class Modification:
     mass_loading: np.ndarray
     n_basis: int
     highest_mode_hz: float
+    truncation_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    shape_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
 
 def rigid_shapes(props, xy_m) -> np.ndarray:
@@ -116,44 +127,29 @@ def rigid_shapes(props, xy_m) -> np.ndarray:
 def extrapolated(modal, xy_m) -> np.ndarray:
     """True where a point (n, 2) [m] lies outside the model points' convex hull by more than
     :data:`HULL_TOLERANCE_M`, or farther than :data:`EXTRAPOLATION_WARNING_M` from every
-    model point: its shapes are extrapolated."""
-    from scipy.spatial import ConvexHull, QhullError
-
-    xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-    pts = np.asarray(modal.point_xy_m, float)
-    d = np.sqrt(((xy[:, None, :] - pts[None, :, :]) ** 2).sum(-1)).min(axis=1)
-    far = d > EXTRAPOLATION_WARNING_M
-    try:
-        eq = ConvexHull(pts).equations                       # n . p + c <= 0 inside
-        outside = (xy @ eq[:, :2].T + eq[:, 2]).max(axis=1) > HULL_TOLERANCE_M
-    except (QhullError, ValueError):      # points on a line: the distance alone
-        outside = np.zeros(len(xy), bool)
-    return far | outside
+    model point: its shapes are extrapolated (:meth:`impact.shapes.ShapeField.extrapolated`)."""
+    from impact.shapes import shape_field
+    return shape_field(modal).extrapolated(xy_m)
 
 
 def shapes_at_points(modal, props, xy_m, *, warn=True) -> np.ndarray:
     """Flexible mode shapes at the masses' points (n, 2) [m] -> (n, n_modes) [1/sqrt(kg)].
 
-    A point on the face takes the predictions' interpolant (thin-plate spline through the
-    face points, :func:`impact.vibration.face_shapes`); a point on the frame or the
-    handle the same interpolant through all the model points.  A point outside the model
-    points (:func:`extrapolated`) gives a PhysicsWarning: extrapolated shapes can be far
-    off (docs/whatif.rst measures it).
+    The one shape field of the predictions (:class:`impact.shapes.ShapeField`): the face
+    spline inside the face points, the spline through every model point (face and frame) at
+    the rim, along the long axis on the shaft and handle.  A point outside the model points
+    (:func:`extrapolated`) gives a PhysicsWarning: extrapolated shapes can be far off
+    (docs/whatif.rst measures it).
     """
-    from impact.vibration import FaceShapes, face_shapes
+    from impact.shapes import shape_field
 
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-    out = np.empty((len(xy), modal.n_modes))
-    on = props.on_face(xy[:, 0], xy[:, 1])
-    if on.any():
-        out[on] = face_shapes(modal)(xy[on])
-    if (~on).any():
-        out[~on] = FaceShapes(modal.point_xy_m, modal.mode_shape)(xy[~on])
+    field = shape_field(modal)
+    out = field(xy)
     if warn:
-        pts = np.asarray(modal.point_xy_m, float)
-        for (x, y), ext in zip(xy, extrapolated(modal, xy)):
+        near = field.nearest_m(xy)
+        for (x, y), ext, d in zip(xy, field.extrapolated(xy), near):
             if ext:
-                d = np.sqrt(((pts - [x, y]) ** 2).sum(-1)).min()
                 warnings.warn(f"the mass at ({x:g}, {y:g}) m lies outside the points of /modal (nearest "
                               f"{d * 1e3:.0f} mm away): its mode shapes there are extrapolated and can be far "
                               f"off (measure a frame or handle point there)", PhysicsWarning, stacklevel=3)
@@ -192,7 +188,7 @@ def modify(modal, props, masses, *, warn=True) -> Modification:
         raise InputError("the mode shapes are not mass-normalised (no driving point), so masses cannot be "
                          "added to them; refit with a driving point", place="group /modal")
     if not masses:
-        return Modification(modal, np.arange(n), np.zeros(n), N_RIGID + n, f_max)
+        return Modification(modal, np.arange(n), np.zeros(n), N_RIGID + n, f_max, np.zeros(n), np.zeros(n))
     mk = np.array([m.mass_kg for m in masses])
     xy = np.array([[m.x_m, m.y_m] for m in masses])
     phi_m = shapes_at_points(modal, props, xy, warn=warn)
@@ -220,4 +216,63 @@ def modify(modal, props, masses, *, warn=True) -> Modification:
     new = dataclasses.replace(modal, natural_frequency_hz=omega_new / (2 * np.pi), damping_ratio=zeta_new,
                               mode_shape=shape_new, mass_normalised=True, extras={})
     loading = (phi_m ** 2 * mk[:, None]).sum(axis=0)
-    return Modification(new, base, loading, N_RIGID + n, f_max)
+    u = psi @ vec                                                            # new shapes at the masses
+    trunc = truncation_error(modal.natural_frequency_hz, phi_m, mk, u, omega_new)
+    from impact.shape_error import field_sigma
+    sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
+    shape = shape_frequency_error(mk, u, vec[N_RIGID:], sigma)
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape)
+
+
+def truncation_error(frequency_hz, phi_at_masses, mass_kg, new_at_masses, new_omega) -> np.ndarray:
+    """Estimated relative error of the new frequencies from the left-out modes [-] (>= 0).
+
+    Parameters
+    ----------
+    frequency_hz : (N,)            identified frequencies [Hz]
+    phi_at_masses : (n_masses, N)  identified shapes at the masses [1/sqrt(kg)]
+    mass_kg : (n_masses,)          the masses [kg]
+    new_at_masses : (n_masses, N)  the new modes' shapes at the masses [1/sqrt(kg)]
+    new_omega : (N,)               the new angular frequencies [rad/s]
+
+    Notes
+    -----
+    A left-out mode r couples to new mode j through the masses by c_jr = sum_i m_i u_ij phi_r(x_i);
+    to second order it lowers lambda_j = omega_j'^2 by lambda_j^2 c_jr^2 / (omega_r^2 - lambda_j),
+    so df_j / f_j = (lambda_j / 2) sum_r c_jr^2 / (omega_r^2 - lambda_j).  The left-out modes are not
+    measured: they are taken at the identified modes' mean spacing above the highest one,
+    omega_{N+n} = omega_N + n (omega_N - omega_1) / (N - 1), each with the identified modes' RMS
+    amplitude at each mass, a_i, and |c_jr| <= sum_i m_i |u_ij| a_i.  Modes of a free racket grow
+    faster than linearly with their order (bending as n^2, torsion as n), so the spacing is the
+    densest they continue with; docs/whatif.rst compares the estimate with the truth.
+    """
+    f = np.asarray(frequency_hz, float)
+    n = f.size
+    w = 2 * np.pi * f
+    dw = (w.max() - w.min()) / (n - 1) if n > 1 else w.max()
+    dw = max(dw, 1e-3 * w.max())
+    w_out = w.max() + dw * np.arange(1, TRUNCATION_TERMS + 1)
+    a = np.sqrt(np.mean(np.asarray(phi_at_masses, float) ** 2, axis=1))            # (n_masses,)
+    c = (np.asarray(mass_kg, float)[:, None] * np.abs(new_at_masses) * a[:, None]).sum(axis=0)   # (N,)
+    lam = np.asarray(new_omega, float) ** 2
+    tail = (1.0 / np.maximum(w_out[None, :] ** 2 - lam[:, None], 1e-12 * w_out[None, :] ** 2)).sum(axis=1)
+    return 0.5 * lam * c ** 2 * tail
+
+
+def shape_frequency_error(mass_kg, new_at_masses, flexible_vec, sigma) -> np.ndarray:
+    """Estimated relative standard deviation of the new frequencies from the shapes at the masses [-].
+
+    Notes
+    -----
+    An error e_ik of identified shape k at mass i changes M~ by m_i (psi_i e_i^T + e_i psi_i^T), so
+    (Rayleigh) df_j / f_j = -sum_i m_i u_ij sum_k v_kj e_ik (u_ij = psi_i . v_j, the new shape at
+    the mass; v_kj the flexible rows of the eigenvector).  With e_ik of standard deviation
+    sigma_ik (:func:`impact.shape_error.field_sigma`), independent across the modes k and fully
+    correlated across the masses (tape pieces close together err together):
+    sd_j = sqrt(sum_k (sum_i m_i |u_ij| |v_kj| sigma_ik)^2).
+    """
+    m = np.asarray(mass_kg, float)[:, None, None]
+    u = np.abs(np.asarray(new_at_masses, float))[:, None, :]          # (i, 1, j)
+    v = np.abs(np.asarray(flexible_vec, float))[None, :, :]           # (1, k, j)
+    s = np.asarray(sigma, float)[:, :, None]                          # (i, k, 1)
+    return np.sqrt(((m * u * v * s).sum(axis=0) ** 2).sum(axis=0))

@@ -1,0 +1,286 @@
+"""One field of the mode shapes over the whole racket, through every measured point.
+
+A modal model knows the shapes at its measured points only: FACE points on the
+strings and FRAME points on the rim, the throat, the shaft and the handle.  The
+predictions need them at any impact point of the face, the what-if at any point
+of the racket where a mass is added.  :class:`ShapeField` gives one smooth field
+that is exact at every measured point and uses the ones near where it is
+evaluated, face and frame alike.
+
+Method
+------
+Two thin-plate-spline interpolants (:class:`impact.vibration.FaceShapes`; the
+minimum-bending-energy surface through scattered points, exact at them, linear
+fields reproduced exactly) and a blend between them:
+
+* F, through the face points -- the interpolant the predictions have always used
+  on the strings;
+* G, through ALL the measured points, face and frame.
+
+With delta(x) the distance from x to the convex hull of the face points and
+w = s(delta / t), s(u) = 6u^5 - 15u^4 + 10u^3 on [0, 1] (0 below, 1 above; C^2),
+
+.. math:: \\phi(x) = (1 - w(x)) F(x) + w(x) G(x).
+
+Inside the face points' hull (w = 0) the field is F: an impact surrounded by
+measured face points gets the shapes it always had (the face points around it
+are the nearest information; the frame points are beyond them).  From the hull's
+edge outward the field hands over, within the taper length t, to G, which is
+anchored on the frame points: between the last face points and the rim, along
+the rim (G interpolates around the head between the measured frame points, with
+the face points inside them), at the throat and along the shaft and handle
+(points on the long axis, G along that line).  t = :data:`TAPER_M`, cut to the
+distance of the nearest frame point outside the hull so that w = 1 at every
+frame point: the field is exact at every measured point (F and G both are at the
+face points, G at the frame points).  A frame point inside the face hull (or
+within :data:`HULL_JOIN_M` of it) is taken into F as well.
+
+Why this and not the alternatives: one thin-plate spline through all the points
+changes the shapes inside the face, where the face points alone already pin them
+(and the sample predictions); a rim curve by arc length along the frame points
+alone ignores the face points just inside the rim, which carry how the shape
+varies across the head (torsion: w = y theta); a one-dimensional spline along the
+shaft is what G is on a line of points, to the polyharmonic kernel.  The thin
+plate reproduces the rigid-like tilt of the head and the linear variation across
+it of a torsion mode exactly, at the rim as inside.
+
+Extrapolation.  A point farther than :data:`EXTRAPOLATION_M` from every measured
+point the field uses, or outside their convex hull by more than
+:data:`HULL_TOLERANCE_M`, has extrapolated shapes (:meth:`ShapeField.extrapolated`):
+the what-if warns about such a mass, the predictions flag such an impact
+``shape_extrapolated`` and warn.
+
+References
+----------
+J. Duchon (1977), "Splines minimizing rotation-invariant semi-norms in Sobolev
+spaces": thin-plate splines.
+H. Wendland, *Scattered Data Approximation*, Cambridge University Press, 2005:
+partition-of-unity blends of local interpolants (ch. 15).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: taper length of the hand-over from the face spline to the spline through all points [m]
+TAPER_M = 0.01
+#: a frame point this close to the face points' hull (or inside it) is taken into the face spline [m]
+HULL_JOIN_M = 0.002
+#: a point farther than this from every measured point has extrapolated shapes [m]
+EXTRAPOLATION_M = 0.05
+#: a point outside the measured points' convex hull by more than this has extrapolated shapes [m]
+#: (tape on the rim between two measured frame points lies a few mm outside their chord)
+HULL_TOLERANCE_M = 0.01
+#: points within this of the long axis (|y|) are on it: the shaft and handle line [m]
+AXIS_BAND_M = 1e-4
+
+
+def _smooth_step(u):
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+
+
+class _Hull:
+    """Distance [m] from points to the convex hull of a point set (a segment or a point if degenerate)."""
+
+    def __init__(self, xy):
+        xy = np.asarray(xy, float).reshape(-1, 2)
+        self._edges = None
+        self._eq = None
+        self.degenerate = True
+        if len(xy) >= 3:
+            c = xy.mean(axis=0)
+            sv = np.linalg.svd(xy - c, compute_uv=False)
+            if sv[1] > 1e-6 * sv[0]:
+                from scipy.spatial import ConvexHull
+                h = ConvexHull(xy)
+                v = xy[h.vertices]
+                self._edges = np.stack([v, np.roll(v, -1, axis=0)], axis=1)       # (E, 2, 2)
+                self._eq = h.equations                                             # n.x + c <= 0 inside
+                self.degenerate = False
+                return
+        if len(xy) >= 2:
+            c = xy.mean(axis=0)
+            d = np.linalg.svd(xy - c)[2][0]
+            s = (xy - c) @ d
+            self._edges = np.array([[c + s.min() * d, c + s.max() * d]])
+        else:
+            self._edges = np.array([[xy[0], xy[0]]])
+
+    def distance(self, q) -> np.ndarray:
+        q = np.asarray(q, float).reshape(-1, 2)
+        a, b = self._edges[:, 0], self._edges[:, 1]                 # (E, 2)
+        ab = b - a
+        L2 = np.maximum((ab ** 2).sum(-1), 1e-300)
+        t = np.clip(((q[:, None, :] - a[None]) * ab[None]).sum(-1) / L2[None], 0.0, 1.0)
+        p = a[None] + t[..., None] * ab[None]
+        d = np.sqrt(((q[:, None, :] - p) ** 2).sum(-1)).min(axis=1)
+        if self._eq is not None:
+            inside = np.all(q @ self._eq[:, :2].T + self._eq[:, 2] <= 1e-12, axis=1)
+            d[inside] = 0.0
+        return d
+
+
+class ShapeField:
+    """Mode shapes anywhere on the racket from every measured point (module doc).
+
+    Parameters
+    ----------
+    point_xy_m : array_like (n_points, 2)
+        Measured points [m].
+    mode_shape : array_like (n_points, m)
+        The shapes there (any m columns: modes, or modes x replicas) [1/sqrt(kg)].
+    face_mask : array_like of bool (n_points,)
+        True for the points on the face (the strings); at least one.
+
+    Call it with points (n, 2) [m] to get (n, m).  The field is linear in the shapes
+    (each column is interpolated on its own with the same weights).
+    """
+
+    def __init__(self, point_xy_m, mode_shape, face_mask):
+        from impact.vibration import FaceShapes
+        xy = np.asarray(point_xy_m, float).reshape(-1, 2)
+        phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
+        face = np.asarray(face_mask, bool).reshape(-1)
+        if not face.any():
+            from modalid.errors import InputError
+            raise InputError("no point of /modal is on the face (region 'face'), so the mode shapes cannot be "
+                             "interpolated", place="group /modal")
+        self._xy, self.n_modes = xy, phi.shape[1]
+        self._hull = _Hull(xy[face])
+        d = self._hull.distance(xy)
+        inner = face | (d <= HULL_JOIN_M)
+        self.inner_mask = inner
+        self._face = FaceShapes(xy[inner], phi[inner])
+        self._all = self._axis = None
+        self.taper_m, self.axis_end_m = 0.0, -np.inf
+        if (~inner).any():
+            self.taper_m = float(min(TAPER_M, d[~inner].min()))
+            on_axis = np.abs(xy[:, 1]) <= AXIS_BAND_M
+            # the 2-D layout (the head) starts at the lowest point off the long axis or on the face;
+            # the points on the axis below it are the shaft and handle, interpolated along the axis
+            end = float(xy[face | ~on_axis, 0].min())
+            shaft = on_axis & (xy[:, 0] < end - TAPER_M)
+            head = ~shaft
+            if on_axis.sum() >= 2 and shaft.any():
+                self._axis = FaceShapes(np.column_stack([xy[on_axis, 0], np.zeros(int(on_axis.sum()))]),
+                                        phi[on_axis])
+                self.axis_end_m = end
+            else:
+                head = np.ones(len(xy), bool)
+            self._all = FaceShapes(xy[head], phi[head])
+
+    @property
+    def method(self) -> str:
+        """The face spline's method: "tps", "line" or "constant" (:class:`impact.vibration.FaceShapes`)."""
+        return self._face.method
+
+    @property
+    def point_xy_m(self) -> np.ndarray:
+        """The measured points the field uses (n_points, 2) [m]."""
+        return self._xy
+
+    def weight(self, xy_m) -> np.ndarray:
+        """w (n,): 0 where the face spline alone gives the shapes, 1 where the outer field does (module doc)."""
+        q = np.asarray(xy_m, float).reshape(-1, 2)
+        if self._all is None:
+            return np.zeros(len(q))
+        return _smooth_step(self._hull.distance(q) / self.taper_m)
+
+    def axis_weight(self, x_m) -> np.ndarray:
+        """v (n,): 1 along the shaft and handle (the spline along the long axis), 0 in the head."""
+        x = np.asarray(x_m, float).reshape(-1)
+        if self._axis is None:
+            return np.zeros(len(x))
+        return 1.0 - _smooth_step((x - (self.axis_end_m - TAPER_M)) / TAPER_M)
+
+    def _outer(self, q):
+        g = self._all(q)
+        v = self.axis_weight(q[:, 0])
+        on = v > 0
+        if on.any():
+            q0 = np.column_stack([q[on, 0], np.zeros(int(on.sum()))])
+            g[on] += v[on, None] * (self._axis(q0) - self._all(q0))
+        return g
+
+    def __call__(self, xy_m) -> np.ndarray:
+        q = np.asarray(xy_m, float).reshape(-1, 2)
+        if self._all is None or len(q) == 0:
+            return self._face(q)
+        w = self.weight(q)[:, None]
+        out = np.empty((len(q), self.n_modes))
+        inside, full = w[:, 0] == 0.0, w[:, 0] == 1.0
+        mixed = ~(inside | full)
+        if inside.any():
+            out[inside] = self._face(q[inside])
+        if full.any():
+            out[full] = self._outer(q[full])
+        if mixed.any():
+            out[mixed] = (1.0 - w[mixed]) * self._face(q[mixed]) + w[mixed] * self._outer(q[mixed])
+        return out
+
+    def nearest_m(self, xy_m) -> np.ndarray:
+        """Distance [m] from each point (n, 2) to the nearest measured point the field uses."""
+        from scipy.spatial import cKDTree
+        q = np.asarray(xy_m, float).reshape(-1, 2)
+        if len(q) == 0:
+            return np.zeros(0)
+        return cKDTree(self._xy).query(q)[0]
+
+    def extrapolated(self, xy_m) -> np.ndarray:
+        """True where a point (n, 2) lies farther than :data:`EXTRAPOLATION_M` from every measured point,
+        or outside their convex hull by more than :data:`HULL_TOLERANCE_M`."""
+        q = np.asarray(xy_m, float).reshape(-1, 2)
+        far = self.nearest_m(q) > EXTRAPOLATION_M
+        hull = _Hull(self._xy)
+        if hull.degenerate:           # points on a line: the distance alone
+            return far
+        return far | (hull.distance(q) > HULL_TOLERANCE_M)
+
+
+def shape_field(modal) -> ShapeField:
+    """The :class:`ShapeField` of a :class:`modalid.data.ModalModel` (all its points)."""
+    return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask)
+
+
+#: the flag word of an impact point whose shapes are extrapolated (farther than EXTRAPOLATION_M from every point)
+FLAG = "shape_extrapolated"
+
+
+def flag_extrapolated(pred, model, *, warn=True):
+    """The prediction with ``shape_extrapolated`` added to the points farther than :data:`EXTRAPOLATION_M`
+    from every measured point of the model (a PhysicsWarning names how many and the farthest).
+
+    Parameters
+    ----------
+    pred : impact.result.Prediction
+    model : modalid.data.RacketModel
+    warn : bool
+
+    Returns
+    -------
+    impact.result.Prediction
+        ``pred`` itself when no point is that far (or the model has no modes).
+    """
+    import dataclasses
+    import warnings
+
+    from modalid.errors import PhysicsWarning
+    modal = model.modal
+    if modal is None or modal.n_modes == 0 or len(pred) == 0:
+        return pred
+    on = ~pred.has_flag("outside_face")
+    xy = np.column_stack([pred.columns["x_m"], pred.columns["y_m"]])
+    d = np.zeros(len(pred))
+    if on.any():
+        from scipy.spatial import cKDTree
+        d[on] = cKDTree(np.asarray(modal.point_xy_m, float)).query(xy[on])[0]
+    far = d > EXTRAPOLATION_M
+    if not far.any():
+        return pred
+    if warn:
+        warnings.warn(f"{int(far.sum())} impact point(s) lie farther than {EXTRAPOLATION_M * 1e3:.0f} mm from every "
+                      f"measured point of /modal (the farthest {d.max() * 1e3:.0f} mm): their mode shapes are "
+                      f"extrapolated (flag {FLAG}); measure face or frame points there", PhysicsWarning,
+                      stacklevel=3)
+    flags = tuple(f + (FLAG,) if b else f for f, b in zip(pred.flags, far.tolist()))
+    return dataclasses.replace(pred, flags=flags)
