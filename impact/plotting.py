@@ -76,7 +76,10 @@ def label_spots(ax, spots, x_text_cm, y_min_cm, y_max_cm, min_gap_cm):
         pos[-1] = y_max_cm
         for k in range(len(pos) - 2, -1, -1):
             pos[k] = min(pos[k], pos[k + 1] - min_gap_cm)
-    pos = np.maximum(pos, y_min_cm)
+    if len(pos) and pos[0] < y_min_cm:                  # and up again from the bottom: never overlapping
+        pos[0] = y_min_cm                               # (past the top only when the column cannot hold them)
+        for k in range(1, len(pos)):
+            pos[k] = max(pos[k], pos[k - 1] + min_gap_cm)
     labels = []
     for s, yl in zip(order, pos):
         name = SPOT_STYLE.get(s.key, {}).get("label", s.name)

@@ -144,7 +144,9 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     face estimate of :func:`interpolation_sigma` (the face spline there, its leave-one-out
     over the face points); outside it, w -> 1, the same leave-one-out estimate of the whole
     field over ALL its points, face and frame (each point left out of the field in turn),
-    growing with the distance to the nearest point of all of them.
+    growing with the distance to the nearest point of all of them.  The misses are calibrated
+    apart for the head (face and rim points) and for the shaft and handle line (its points),
+    blended as the field blends them (:meth:`impact.shapes.ShapeField.axis_weight`).
 
     Parameters
     ----------
@@ -169,16 +171,24 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     w = field.weight(q)
     if not np.any(w > 0) or xy.shape[0] < 4:
         return sig
-    r, d = _field_leave_one_out(xy, phi, face)
+    idx, r, d = _field_leave_one_out(xy, phi, face)
     h = spacing(xy)
-    c = np.sqrt(np.mean(r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT), axis=0))
+    ratio = r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT)
+    shaft = field.shaft_mask[idx]
+
+    def calibrated(rows):
+        return np.sqrt(np.mean(ratio[rows] if rows.any() else ratio, axis=0))
+    c_head, c_axis = calibrated(~shaft), calibrated(shaft)               # (m,) each: head, shaft and handle
+    v = field.axis_weight(q[:, 0])[:, None]
+    c = (1.0 - v) * c_head[None, :] + v * c_axis[None, :]
     dq = field.nearest_m(q)
-    outer = np.minimum((dq / h) ** GROWTH_EXPONENT, SIGMA_GROWTH_CAP)[:, None] * c[None, :]
+    outer = np.minimum((dq / h) ** GROWTH_EXPONENT, SIGMA_GROWTH_CAP)[:, None] * c
     return (1.0 - w)[:, None] * sig + w[:, None] * outer
 
 
 def _field_leave_one_out(xy, phi, face):
-    """Leave-one-out misses (n_used, m) of the whole field and the nearest-point distances (n_used,) [m]."""
+    """(indices (n_used,), leave-one-out misses (n_used, m) of the whole field, nearest-point distances
+    (n_used,) [m])."""
     from impact.shapes import ShapeField
     n = xy.shape[0]
     dist = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
@@ -192,4 +202,5 @@ def _field_leave_one_out(xy, phi, face):
             continue
         r.append(phi[i] - ShapeField(xy[keep], phi[keep], face[keep])(xy[i:i + 1])[0])
         keep_any.append(i)
-    return np.array(r).reshape(len(keep_any), phi.shape[1]), dist[np.array(keep_any, int)].min(axis=1)
+    used = np.array(keep_any, int)
+    return used, np.array(r).reshape(len(used), phi.shape[1]), dist[used].min(axis=1)

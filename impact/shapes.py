@@ -150,6 +150,8 @@ class ShapeField:
         d = self._hull.distance(xy)
         inner = face | (d <= HULL_JOIN_M)
         self.inner_mask = inner
+        #: the points of the shaft and handle line (interpolated along the long axis)
+        self.shaft_mask = np.zeros(len(xy), bool)
         self._face = FaceShapes(xy[inner], phi[inner])
         self._all = self._axis = None
         self.taper_m, self.axis_end_m = 0.0, -np.inf
@@ -162,6 +164,7 @@ class ShapeField:
             shaft = on_axis & (xy[:, 0] < end - TAPER_M)
             head = ~shaft
             if on_axis.sum() >= 2 and shaft.any():
+                self.shaft_mask = shaft
                 self._axis = FaceShapes(np.column_stack([xy[on_axis, 0], np.zeros(int(on_axis.sum()))]),
                                         phi[on_axis])
                 self.axis_end_m = end

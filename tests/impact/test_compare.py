@@ -36,6 +36,7 @@ def flexible():
     return is10(modal=modal_from_fields(props, [150.0], [lambda x, y: 5.0 * (x - 0.47)]))
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_reference_ratios_locations_and_common_threshold():
     models = [is10(), light(), flexible()]
     comp = compare.compare_rackets(models, reference=0, step_m=STEP, n_centreline=21)

@@ -435,6 +435,7 @@ def test_ball_mass_is_the_balls_not_the_string_bed_fits():
     compare(pred, case_rows(ref, pts, 10.0, 15.0), 1e-9, "ball mass from /ball")
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_points_between_face_points_are_finite():
     """Between the face points the interpolated shapes give finite values and 0 <= e_r <= e_BG."""
     rng = random.Random(3)

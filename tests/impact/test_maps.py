@@ -129,6 +129,7 @@ def test_rigid_map_of_e_r_is_constant_and_its_sweet_area_is_the_face():
     assert not max_cor.found and "everywhere on the face" in max_cor.note and max_cor.value == pytest.approx(0.83)
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_map_values_are_the_predictions_at_the_grid_points():
     model = flexible()
     cond = Conditions(ball_speed_m_per_s=12.0)
@@ -139,6 +140,7 @@ def test_map_values_are_the_predictions_at_the_grid_points():
     np.testing.assert_allclose(fm.values[fm.grid.needed], p["ball_exit_speed_m_per_s"], rtol=1e-12)
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_sweet_spots_of_a_flexible_racket():
     model = flexible()
     cond = Conditions()

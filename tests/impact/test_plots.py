@@ -57,6 +57,7 @@ def tip_heavy_map():
     return maps.face_map(model, "e_r", COND, step_m=0.01)
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_clamped_region_is_drawn_as_clamped(tip_heavy_map):
     fm = tip_heavy_map
     mask = clamped_mask(fm)
@@ -73,6 +74,7 @@ def test_clamped_region_is_drawn_as_clamped(tip_heavy_map):
     assert CLAMPED_LABEL in [t.get_text() for t in ax.get_legend().get_texts()]
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_every_spot_has_its_own_marker_and_a_label_no_other_covers(tip_heavy_map):
     fm = tip_heavy_map
     fig, ax = plt.subplots(figsize=(7, 6))
@@ -91,6 +93,7 @@ def test_every_spot_has_its_own_marker_and_a_label_no_other_covers(tip_heavy_map
     assert len(set(shapes)) == len(shapes)                          # distinct markers where spots crowd
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_colour_bar_ticks_are_round_and_mark_the_threshold(tip_heavy_map):
     fm = tip_heavy_map
     fig, ax = plt.subplots(figsize=(7, 6))

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from impact_test_models import is10, is10_properties, modal_from_fields  # noqa: E402
@@ -17,6 +18,7 @@ from impact.points import face_grid  # noqa: E402
 from modalid.io.table import read_table, write_table  # noqa: E402
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_decoded_values_equal_for_a_prediction_grid(tmp_path):
     """A 5 mm grid's predictions: the file decodes to the values today's writer gave (9 digits)."""
     p = is10_properties()

@@ -208,6 +208,7 @@ def test_hand_held_reduced_mass_and_outside_points():
     assert p.method == "timedomain" and list(p.to_dataframe().columns)[-1] == "flags"
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_predict_dispatches_to_timedomain_and_parallel_equals_serial():
     m = racket(stringbed(), one_mode(180.0, 1.1, 0.01))
     pts = np.column_stack([np.linspace(0.36, 0.66, 40), np.linspace(-0.05, 0.05, 40)])

@@ -21,6 +21,7 @@ from modalid.model.file import write_model  # noqa: E402
 pytestmark = pytest.mark.filterwarnings("ignore:.*has no dynamic law:modalid.errors.PhysicsWarning")
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_history_integrates_to_the_prediction():
     m = racket(stringbed(), one_mode(160.0, 1.3, 0.01))
     pts = np.array([[0.45, 0.02], [0.60, -0.03]])

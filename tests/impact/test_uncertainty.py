@@ -236,6 +236,7 @@ def test_map_shades_the_uncertain_sweet_area(files, tmp_path, capsys):
     assert nums and out.exists()
 
 
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_map_uncertainty_brackets_the_nominal_sweet_area(files):
     from impact.maps import face_map
     from impact.racket import load_racket

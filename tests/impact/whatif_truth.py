@@ -101,3 +101,128 @@ def fe_rigid_properties(folder, masses, grip_axis_m):
 def mac(a, b) -> float:
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float((a @ b) ** 2 / ((a @ a) * (b @ b)))
+
+
+# --------------------------------------------------------------------------- rackets measured around the rim
+
+#: the frame points of a campaign measured around the rim: every 30 degrees of the frame's centre line
+RIM_POINTS = 12
+#: the identified band of the wide-band models [Hz] (a hammer test to 2 kHz): the first five modes and
+#: several above them, so that the truncation of the first five is small
+WIDE_BAND_HZ = 2000.0
+
+#: racket truths not in sample_data: the generator's parameters varied (name -> (folder, spec changes))
+VARIANTS = {
+    "is10 soft head": ("is10", dict(head_stiffness_log=0.2, shaft_stiffness_log=-0.6)),
+    "tsl stiff handle": ("tsl", dict(handle_stiffness_log=1.1, throat_bump_width_m=0.05)),
+    "eos120a high": ("eos120a", dict(frequencies_hz=(150.0, 340.0, 420.0, 640.0))),
+    "wood stiff": ("wood", dict(head_stiffness_log=1.3, shaft_stiffness_log=0.3)),
+}
+
+
+def frame_geometry(folder):
+    """(x_c, a_f, b_f, throat x, L): the frame's centre-line ellipse (racket_truth._frame_axes) [m]."""
+    p = properties_dict(folder)
+    xc, a, b, L = p["head_center_from_butt_m"], p["head_semi_axis_long_m"], p["head_semi_axis_cross_m"], p["length_m"]
+    d = min(rt.FRAME_OFFSET_M, L - (xc + a) - 0.002)
+    return xc, a + d, b + d, xc - a - d, L
+
+
+def rim_layout(folder, n_rim=RIM_POINTS):
+    """(ids, xy, region): the campaign's face points and shaft / handle / throat points, and frame points
+    every 360 / n_rim degrees around the rim (12 o'clock, 3 and 9, 10 and 2, ... on the frame's centre line)."""
+    _, xy, reg = gen.make_points(properties_dict(folder))
+    face = xy[np.array(reg) == "face"]
+    xc, af, bf, throat, _ = frame_geometry(folder)
+    fr = xy[np.array(reg) == "frame"]
+    shaft = fr[(fr[:, 1] == 0) & (fr[:, 0] < throat - 0.005)]
+    t = np.arange(n_rim) * 2 * np.pi / n_rim
+    rim = np.column_stack([xc + af * np.cos(t), bf * np.sin(t)])
+    pts = np.vstack([face, shaft, rim]).round(4)
+    reg = ["face"] * len(face) + ["frame"] * (len(shaft) + len(rim))
+    return [str(i + 1) for i in range(len(pts))], pts, reg
+
+
+def spec(folder, **changes):
+    """The generator's spec of a sample racket, with parameters changed (a racket not in sample_data)."""
+    import dataclasses
+    return dataclasses.replace(gen.spec_of(folder, properties_dict(folder)), **changes)
+
+
+def solve(spec_, masses=()):
+    return rt.solve_truth(spec_, point_masses=tuple(masses))
+
+
+def wide_model(folder, tr, layout="rim", band_hz=WIDE_BAND_HZ) -> RacketModel:
+    """A hammer test's model of truth ``tr`` identified to ``band_hz``: exact shapes at the layout's points."""
+    pd = properties_dict(folder)
+    ids, xy, reg = rim_layout(folder) if layout == "rim" else gen.make_points(pd)
+    sel = tr.frequency_hz < band_hz
+    modal = ModalModel(tr.frequency_hz[sel], tr.damping_ratio[sel], ids, xy, reg,
+                       tr.mode_shapes(xy[:, 0], xy[:, 1])[:, sel])
+    return RacketModel(name=pd["name"], properties=properties_from_mapping(pd), modal=modal)
+
+
+def lead_places(folder) -> dict:
+    """Where labs put lead, as unit weights summing to 1: name -> [(weight, x, y), ...] (on the frame,
+    2 mm inside its centre line, the tape's centre)."""
+    xc, af, bf, throat, L = frame_geometry(folder)
+    inset = 0.002
+
+    def rim(deg):                                     # the angle from 12 o'clock, clockwise seen from the face
+        t = np.radians(deg)
+        return (xc + (af - inset) * np.cos(t), (bf - inset) * np.sin(t))
+    return {
+        "12 o'clock": [(1.0, *rim(0))],
+        "3 and 9 o'clock": [(0.5, *rim(90)), (0.5, *rim(-90))],
+        "10 and 2 o'clock": [(0.5, *rim(60)), (0.5, *rim(-60))],
+        "throat": [(1.0, throat, 0.0)],
+        "handle": [(1.0, 0.06, 0.0)],
+        "12 + 3 and 9": [(0.4, *rim(0)), (0.3, *rim(90)), (0.3, *rim(-90))],
+        "12 + throat + handle": [(0.4, *rim(0)), (0.3, throat, 0.0), (0.3, 0.06, 0.0)],
+    }
+
+
+def paired_errors(new_modal, tr, n=5):
+    """(n, 2): for the first n SDM modes, the relative frequency error and the MAC against the best-matching
+    truth mode, the MAC over the model's points."""
+    xy = new_modal.point_xy_m
+    ts = tr.mode_shapes(xy[:, 0], xy[:, 1])
+    out = []
+    for k in range(n):
+        macs = [mac(new_modal.mode_shape[:, k], ts[:, j]) for j in range(ts.shape[1])]
+        j = int(np.argmax(macs))
+        out.append((new_modal.natural_frequency_hz[k] / tr.frequency_hz[j] - 1, macs[j]))
+    return np.array(out)
+
+
+def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None):
+    """{(place, grams): (largest |error| of the first five modes [-], smallest MAC, largest error over its
+    estimate)} over the variants (default :data:`VARIANTS`).  The estimate of mode k is the what-if's own:
+    truncation + 2 x the shape's standard deviation + 0.02 % (the FE truth's discretisation)."""
+    import warnings
+
+    from impact.whatif import apply_edits
+    from modalid.errors import PhysicsWarning
+    out = {}
+    for name, (folder, changes) in (VARIANTS if variants is None else variants).items():
+        s = spec(folder, **changes)
+        model = wide_model(folder, solve(s), layout)
+        for place, pieces in lead_places(folder).items():
+            for g in grams:
+                masses = [(w * g * 1e-3, x, y) for w, x, y in pieces]
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", PhysicsWarning)
+                    new, rep = apply_edits(model, masses)
+                e = paired_errors(new.modal, solve(s, masses))
+                est = rep.modification.truncation_error[:5] + 2 * rep.modification.shape_error[:5] + 2e-4
+                err, m, over = out.get((place, g), (0.0, 1.0, 0.0))
+                out[(place, g)] = (max(err, float(np.abs(e[:, 0]).max())), min(m, float(e[:, 1].min())),
+                                   max(over, float(np.max(np.abs(e[:, 0]) / est))))
+    return out
+
+
+if __name__ == "__main__":          # the table of docs/whatif.rst: python tests/impact/whatif_truth.py [sample]
+    lay = sys.argv[1] if len(sys.argv) > 1 else "rim"
+    for (place, g), (err, m, over) in accuracy_table(layout=lay).items():
+        print(f"{place:<24} {g:4.0f} g  {err * 100:.2f} %  MAC >= {m:.4f}  error / estimate <= {over:.2f}")
