@@ -6,7 +6,9 @@ Between the points the spline misses the true shape; a bootstrap of the hits
 cannot show that (every replica is interpolated the same way), yet on rackets
 with 20 face points it is about as large as the sampling scatter of e
 (docs/uncertainty.rst).  This module estimates it from the measured points
-themselves, so that the intervals of ``--confidence`` carry it.
+themselves, so that the intervals of ``--confidence`` carry it.  Where the one
+shape field (:mod:`impact.shapes`) hands over from the face spline to the frame
+points, :func:`field_sigma` blends in the same estimate of the whole field.
 
 Notes
 -----

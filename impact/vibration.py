@@ -21,6 +21,10 @@ smoothing).  Why this one:
   multiquadrics) and cheap: ~50 points give a 50 x 50 solve once, then
   one matrix product per batch of impact points.
 
+The predictions call it through :func:`face_shapes`, the one shape field of
+:mod:`impact.shapes`: this spline inside the face points, blended towards the
+rim into the same spline through every measured point, face and frame.
+
 Degenerate layouts: face points on one line (a centreline-only test) are
 interpolated along that line with a natural cubic spline (the 1-D polyharmonic
 spline) and taken as constant across it; a single face point gives its shape

@@ -26,9 +26,10 @@ new natural frequencies f'_k = sqrt(lambda_k) / (2 pi) and, at the model points,
 mass-normalised shapes phi' = [psi phi] v_k.  The rigid-body modes must be in the basis:
 a mass moves the CG and the nodes, and a new flexible mode is orthogonal to the new
 rigid-body motion only through its rigid-body components.  The shapes at a mass's point
-are interpolated as the predictions interpolate them (:mod:`impact.vibration`: the
-thin-plate spline through the face points for a point on the face; through all the model
-points, face and frame, for a point on the frame or the handle).
+come from the one shape field of the predictions (:mod:`impact.shapes`: through every model
+point, face and frame; exact at them).  Each new frequency carries two estimated errors:
+the truncation's (:func:`truncation_error`) and the shape's at the masses
+(:func:`shape_frequency_error`).
 
 Damping: the modal damping of the racket, C~ = diag(0, 0, 0, 2 zeta_k omega_k), is
 carried into the new modes by its diagonal projection, zeta'_k = v_k^T C~ v_k /
