@@ -153,13 +153,14 @@ def test_mode_shapes_too_large_for_the_racket_are_refused_before_any_prediction(
 
 
 def test_the_approximate_method_never_creates_energy_where_it_runs_out_of_range(tmp_path):
-    """Shapes x6 (16 g at the most-moving point, a possible racket) make the spectral E1 exceed E0 at the tip:
-    e_r is clamped to 0 and the reported E1 is E0 - E2, the clamped outcome's energy balance."""
+    """Shapes x6 (16 g at the most-moving point, a possible racket) make the spectral E1 exceed E0 near the
+    tip (x = 0.6 m, past the last face point; beyond it the measured tip point at 0.66 m holds the shapes
+    down): e_r is clamped to 0 and the reported E1 is E0 - E2, the clamped outcome's energy balance."""
     import impact
     from modalid.model.file import read_model
     m = read_model(_model(tmp_path, "big.h5", lambda f: f["modal"]["mode_shape"].__setitem__(
         slice(None), f["modal"]["mode_shape"][()] * 6.0)))
-    pred = impact.predict(m, [[0.65, 0.0]])
+    pred = impact.predict(m, [[0.6, 0.0]])
     e0 = pred["e0_j"][0]
     assert pred.intermediate["vibration_energy_spectral_j"][0] > e0 and "cor_clamped" in pred.flags[0]
     assert pred["cor"][0] == 0.0
