@@ -1,7 +1,7 @@
 """The error of the mode shapes interpolated between the measured points, estimated from the points.
 
 The predictions interpolate each mode shape over the face with a thin-plate
-spline through the measured face points (:class:`impact.vibration.FaceShapes`).
+spline through the measured face points (:class:`impact.shapes.FaceShapes`).
 Between the points the spline misses the true shape; a bootstrap of the hits
 cannot show that (every replica is interpolated the same way), yet on rackets
 with 20 face points it is about as large as the sampling scatter of e
@@ -65,7 +65,7 @@ def spacing(point_xy_m) -> float:
 
 def leave_one_out(point_xy_m, mode_shape) -> tuple[np.ndarray, np.ndarray]:
     """(r (n_used, m), d (n_used,)): leave-one-out misses [1/sqrt(kg)] and nearest-point distances [m]."""
-    from impact.vibration import FaceShapes
+    from impact.shapes import FaceShapes
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
     n = xy.shape[0]

@@ -9,7 +9,7 @@ evaluated, face and frame alike.
 
 Method
 ------
-Two thin-plate-spline interpolants (:class:`impact.vibration.FaceShapes`; the
+Two thin-plate-spline interpolants (:class:`FaceShapes`; the
 minimum-bending-energy surface through scattered points, exact at them, linear
 fields reproduced exactly) and a blend between them:
 
@@ -61,6 +61,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from modalid.errors import InputError
+
 #: taper length of the hand-over from the face spline to the spline through all points [m]
 TAPER_M = 0.01
 #: a frame point this close to the face points' hull (or inside it) is taken into the face spline [m]
@@ -72,6 +74,72 @@ EXTRAPOLATION_M = 0.05
 HULL_TOLERANCE_M = 0.01
 #: points within this of the long axis (|y|) are on it: the shaft and handle line [m]
 AXIS_BAND_M = 1e-4
+
+
+#: the most face points the shapes are interpolated from (a thin-plate spline is an n x n dense solve)
+MAX_FACE_POINTS = 5000
+
+
+class FaceShapes:
+    """Mode shapes interpolated over the face from a modal model's face points.
+
+    Parameters
+    ----------
+    point_xy_m : array_like (n_face, 2)
+        Face point coordinates [m].
+    mode_shape : array_like (n_face, n_modes)
+        phi at those points [1/sqrt(kg)].
+
+    Call it with points (n, 2) [m] to get phi (n, n_modes).  See the module
+    docstring for the method and its degenerate cases.
+    """
+
+    def __init__(self, point_xy_m, mode_shape):
+        xy = np.asarray(point_xy_m, dtype=float).reshape(-1, 2)
+        if xy.shape[0] == 0:
+            raise InputError("the modal model has no face points to interpolate the mode shapes from",
+                             place="group /modal")
+        phi = np.asarray(mode_shape, dtype=float).reshape(xy.shape[0], -1)
+        if len(xy) > MAX_FACE_POINTS:      # work bounded before it starts: the spline is an n x n solve
+            raise InputError(f"{len(xy)} face points: the thin-plate spline through them is a {len(xy)} x "
+                             f"{len(xy)} solve, more than the {MAX_FACE_POINTS} points this toolkit interpolates "
+                             f"(a roving-hammer test has tens to a few hundred): thin the points table",
+                             place="group /modal")
+        d = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) + np.eye(len(xy))
+        if np.any(d < 1e-9):
+            i, j = np.argwhere(d < 1e-9)[0]
+            raise InputError(f"face points {i} and {j} have the same coordinates", place="group /modal")
+        self.n_modes = phi.shape[1]
+        self._xy, self._phi = xy, phi
+        self._mode = "constant"
+        if len(xy) >= 2:
+            c = xy.mean(axis=0)
+            _, sv, vt = np.linalg.svd(xy - c, full_matrices=False)
+            self._centre = c
+            self._dir = vt[0]
+            from scipy.interpolate import RBFInterpolator
+            if len(xy) >= 3 and sv[1] > 1e-6 * sv[0]:
+                self._mode = "tps"
+                self._rbf = RBFInterpolator(xy, phi, kernel="thin_plate_spline", degree=1, smoothing=0.0)
+            else:
+                self._mode = "line"
+                s = (xy - c) @ self._dir
+                # 1-D polyharmonic r^3 + linear tail = natural cubic spline
+                self._rbf = RBFInterpolator(s[:, None], phi, kernel="cubic", degree=1, smoothing=0.0)
+
+    @property
+    def method(self) -> str:
+        """"tps" (thin-plate spline), "line" (1-D natural cubic spline) or "constant"."""
+        return self._mode
+
+    def __call__(self, xy_m) -> np.ndarray:
+        xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
+        if self._mode == "constant" or len(xy) == 0:
+            return np.broadcast_to(self._phi[0], (len(xy), self.n_modes)).copy()
+        if self._mode == "tps":
+            return self._rbf(xy)
+        s = (xy - self._centre) @ self._dir
+        return self._rbf(s[:, None])
 
 
 def _smooth_step(u):
@@ -137,12 +205,10 @@ class ShapeField:
     """
 
     def __init__(self, point_xy_m, mode_shape, face_mask):
-        from impact.vibration import FaceShapes
         xy = np.asarray(point_xy_m, float).reshape(-1, 2)
         phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
         face = np.asarray(face_mask, bool).reshape(-1)
         if not face.any():
-            from modalid.errors import InputError
             raise InputError("no point of /modal is on the face (region 'face'), so the mode shapes cannot be "
                              "interpolated", place="group /modal")
         self._xy, self.n_modes = xy, phi.shape[1]
@@ -174,7 +240,7 @@ class ShapeField:
 
     @property
     def method(self) -> str:
-        """The face spline's method: "tps", "line" or "constant" (:class:`impact.vibration.FaceShapes`)."""
+        """The face spline's method: "tps", "line" or "constant" (:class:`FaceShapes`)."""
         return self._face.method
 
     @property

@@ -4,7 +4,7 @@ mode shapes at arbitrary face points (docs/equations.rst §5-7, seed eq. 3).
 Mode shapes at an impact point
 ------------------------------
 The identified shapes are known at the model's FACE points only; an impact
-anywhere on the face needs phi_jk in between.  :class:`FaceShapes` interpolates
+anywhere on the face needs phi_jk in between.  :class:`impact.shapes.FaceShapes` interpolates
 them with a **thin-plate-spline radial basis function** (scipy's
 ``RBFInterpolator``, kernel ``thin_plate_spline``, linear polynomial tail, no
 smoothing).  Why this one:
@@ -41,8 +41,6 @@ spaces": thin-plate splines.
 from __future__ import annotations
 
 import numpy as np
-
-from modalid.errors import InputError
 
 
 # --------------------------------------------------------------------------- spectrum and amplitudes
@@ -169,80 +167,17 @@ def vibration_energy(shape_at_impact, spectrum_n_s):
 
 # --------------------------------------------------------------------------- shapes at face points
 
-#: the most face points the shapes are interpolated from (a thin-plate spline is an n x n dense solve)
-MAX_FACE_POINTS = 5000
-
-
-class FaceShapes:
-    """Mode shapes interpolated over the face from a modal model's face points.
-
-    Parameters
-    ----------
-    point_xy_m : array_like (n_face, 2)
-        Face point coordinates [m].
-    mode_shape : array_like (n_face, n_modes)
-        phi at those points [1/sqrt(kg)].
-
-    Call it with points (n, 2) [m] to get phi (n, n_modes).  See the module
-    docstring for the method and its degenerate cases.
-    """
-
-    def __init__(self, point_xy_m, mode_shape):
-        xy = np.asarray(point_xy_m, dtype=float).reshape(-1, 2)
-        if xy.shape[0] == 0:
-            raise InputError("the modal model has no face points to interpolate the mode shapes from",
-                             place="group /modal")
-        phi = np.asarray(mode_shape, dtype=float).reshape(xy.shape[0], -1)
-        if len(xy) > MAX_FACE_POINTS:      # work bounded before it starts: the spline is an n x n solve
-            raise InputError(f"{len(xy)} face points: the thin-plate spline through them is a {len(xy)} x "
-                             f"{len(xy)} solve, more than the {MAX_FACE_POINTS} points this toolkit interpolates "
-                             f"(a roving-hammer test has tens to a few hundred): thin the points table",
-                             place="group /modal")
-        d = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) + np.eye(len(xy))
-        if np.any(d < 1e-9):
-            i, j = np.argwhere(d < 1e-9)[0]
-            raise InputError(f"face points {i} and {j} have the same coordinates", place="group /modal")
-        self.n_modes = phi.shape[1]
-        self._xy, self._phi = xy, phi
-        self._mode = "constant"
-        if len(xy) >= 2:
-            c = xy.mean(axis=0)
-            _, sv, vt = np.linalg.svd(xy - c, full_matrices=False)
-            self._centre = c
-            self._dir = vt[0]
-            from scipy.interpolate import RBFInterpolator
-            if len(xy) >= 3 and sv[1] > 1e-6 * sv[0]:
-                self._mode = "tps"
-                self._rbf = RBFInterpolator(xy, phi, kernel="thin_plate_spline", degree=1, smoothing=0.0)
-            else:
-                self._mode = "line"
-                s = (xy - c) @ self._dir
-                # 1-D polyharmonic r^3 + linear tail = natural cubic spline
-                self._rbf = RBFInterpolator(s[:, None], phi, kernel="cubic", degree=1, smoothing=0.0)
-
-    @property
-    def method(self) -> str:
-        """"tps" (thin-plate spline), "line" (1-D natural cubic spline) or "constant"."""
-        return self._mode
-
-    def __call__(self, xy_m) -> np.ndarray:
-        xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-        if self._mode == "constant" or len(xy) == 0:
-            return np.broadcast_to(self._phi[0], (len(xy), self.n_modes)).copy()
-        if self._mode == "tps":
-            return self._rbf(xy)
-        s = (xy - self._centre) @ self._dir
-        return self._rbf(s[:, None])
+# the face spline (FaceShapes) lives with the shape field in impact.shapes; re-exported here
+from impact.shapes import MAX_FACE_POINTS, FaceShapes, shape_field  # noqa: E402,F401
 
 
 def face_shapes(modal):
     """The shapes at impact points of a :class:`modalid.data.ModalModel`: its one shape field.
 
     :class:`impact.shapes.ShapeField` through every point of the model, face and frame: the
-    :class:`FaceShapes` spline through the face points inside them (unchanged there), the
-    frame points towards the rim.  Called with points (n, 2) [m] like :class:`FaceShapes`.
+    :class:`impact.shapes.FaceShapes` spline through the face points inside them (unchanged there), the
+    frame points towards the rim.  Called with points (n, 2) [m] like :class:`impact.shapes.FaceShapes`.
     """
-    from impact.shapes import shape_field
     return shape_field(modal)
 
 
