@@ -222,7 +222,39 @@ def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None):
     return out
 
 
-if __name__ == "__main__":          # the table of docs/whatif.rst: python tests/impact/whatif_truth.py [sample]
+def shape_table(layout="sample"):
+    """{place: (face spline, field)}: the largest error of the first five modes at the place, relative to each
+    mode's largest measured amplitude, over the four sample rackets (docs/shapes.rst)."""
+    from impact.shapes import FaceShapes, shape_field
+    out = {}
+    for folder in FOLDERS:
+        tr = truth(folder)
+        m = wide_model(folder, tr, layout).modal
+        xc, af, bf, throat, _ = frame_geometry(folder)
+        p = properties_dict(folder)
+        a, b = p["head_semi_axis_long_m"], p["head_semi_axis_cross_m"]
+        places = {"12 o'clock": [(xc + a + 0.0064, 0.0)], "between the last face point and the tip": [(xc + a - 0.01, 0.0)],
+                  "3 and 9 o'clock": [(xc, b + 0.008), (xc, -b - 0.008)], "handle": [(0.06, 0.0)],
+                  "throat point": [(throat, 0.0)]}
+        face = FaceShapes(m.point_xy_m[m.face_mask], m.mode_shape[m.face_mask])
+        field = shape_field(m)
+        scale = np.abs(m.mode_shape).max(axis=0)[:5]
+        sel = tr.frequency_hz < WIDE_BAND_HZ
+        for name, q in places.items():
+            q = np.array(q)
+            t = tr.mode_shapes(q[:, 0], q[:, 1])[:, sel][:, :5]
+            e_face = float((np.abs(face(q)[:, :5] - t) / scale).max())
+            e_field = float((np.abs(field(q)[:, :5] - t) / scale).max())
+            lo_f, hi_f, lo, hi = out.get(name, (np.inf, 0.0, np.inf, 0.0))
+            out[name] = (min(lo_f, e_face), max(hi_f, e_face), min(lo, e_field), max(hi, e_field))
+    return out
+
+
+if __name__ == "__main__":    # docs/whatif.rst: python tests/impact/whatif_truth.py [sample]; docs/shapes.rst: ... shapes
     lay = sys.argv[1] if len(sys.argv) > 1 else "rim"
+    if lay == "shapes":               # the shapes' table of docs/shapes.rst
+        for place, (a, b, c, d) in shape_table().items():
+            print(f"{place:<42} face spline {a * 100:.1f}-{b * 100:.1f} %   field {c * 100:.1f}-{d * 100:.1f} %")
+        sys.exit(0)
     for (place, g), (err, m, over) in accuracy_table(layout=lay).items():
         print(f"{place:<24} {g:4.0f} g  {err * 100:.2f} %  MAC >= {m:.4f}  error / estimate <= {over:.2f}")
