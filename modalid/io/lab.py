@@ -22,8 +22,9 @@ from modalid.io.uff import HoldsFrfs, TimeRecords, read_uff_time_records
 from modalid.io.uff_frf import read_uff_frf_set
 
 
-def read_hammer_test(path, points_path=None, progress=True):
-    """Read a hammer-test file and its point table.
+def read_hammer_test(path, points_path=None, progress=True, racket=True):
+    """Read a hammer-test file and its point table (``racket``: refuse points off a racket's range, as a
+    campaign does; False, ``modalid frf``: any structure, warned; :func:`modalid.io.points.read_points`).
 
     Returns
     -------
@@ -38,7 +39,7 @@ def read_hammer_test(path, points_path=None, progress=True):
     kind = detect(path)
     if kind in ("frf-set", "racket-model", "hdf5"):
         raise InputError(f"{FORMATS[kind]}, not hammer-test records: an FRF set goes to 'modalid fit'", file=path)
-    points = read_points(points_path) if points_path else None
+    points = read_points(points_path, racket=racket) if points_path else None
     if kind == "csv":
         records = TimeRecords(hits=read_time_csv(path))
     else:
@@ -61,7 +62,8 @@ def read_hammer_test(path, points_path=None, progress=True):
 def read_frf_input(path, points=None, progress=True) -> FrfSet:
     """An FRF set from an FRF-set file (HDF5) or a UFF file of FRFs.
 
-    ``points`` (a points CSV) replaces the point table. Every FRF is checked for corrupted lines
+    ``points`` (a points CSV, of any structure: a coordinate beyond a racket's is warned, not refused)
+    replaces the point table. Every FRF is checked for corrupted lines
     (:func:`modalid.data.check_frf_values`).
     """
     path = input_file(path, "FRF set (HDF5) or UFF file")
@@ -76,7 +78,8 @@ def read_frf_input(path, points=None, progress=True) -> FrfSet:
     s = read_frf_set(path)          # refuses a model file or another HDF5 schema in one line
     check_frf_values(s, file=path)
     if points is not None:
-        table = read_points(points).require(list(s.output_point_id) + list(s.input_point_id), file=points)
+        ids = list(s.output_point_id) + list(s.input_point_id)
+        table = read_points(points, racket=False).require(ids, file=points)      # any structure
         s = dataclasses.replace(s, point_id=table.point_id, point_xy_m=table.point_xy_m,
                                 point_region=table.point_region)
     return s
