@@ -18,8 +18,9 @@ Methods (:data:`impact.conditions.METHODS`):
 Flags per point: ``rigid`` (no /modal group), ``cor_clamped``,
 ``speed_outside_tested_range`` (U outside the string bed's tested speeds),
 ``outside_face`` (outside the head ellipse: no values, NaN, except x, y and
-the ball speed); the time domain adds ``no_separation``.  The twist angle and rate
-carry the sign of y.
+the ball speed), ``shape_extrapolated`` (farther than 50 mm from every measured
+point: :mod:`impact.shapes`); the time domain adds ``no_separation``.  The twist angle
+and rate carry the sign of y.
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ from impact.approximate import MAX_POINT_AMPLITUDES  # noqa: F401  (re-exported)
 from impact.conditions import Conditions
 from impact.racket import STRINGBED_HINT, load_racket  # noqa: F401  (re-exported: impact.chain.load_racket)
 from impact.result import Prediction
+from impact.shapes import flag_extrapolated
 from modalid.data import RacketModel
 from modalid.errors import InputError
 
@@ -104,5 +106,6 @@ def predict(racket, points, conditions: Conditions | None = None, *, method: str
     model = load_racket(racket)
     xy = _points(points)
     pred = PREDICTORS[method](model, xy, conditions, **method_options)
+    pred = flag_extrapolated(pred, model)               # shapes farther than the stated distance from every point
     from impact.invariants import check_before_writing
     return check_before_writing(pred, model, None if isinstance(racket, RacketModel) else racket)   # energy never created

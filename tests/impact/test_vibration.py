@@ -190,7 +190,7 @@ def test_polyharmonic_spline_is_scipys_rbf_interpolator(seed):
     rounding, exact at the data points; 2-D thin plate and 1-D cubic."""
     from scipy.interpolate import RBFInterpolator
 
-    from impact.vibration import _Polyharmonic
+    from impact.shapes import _Polyharmonic
     rng = np.random.default_rng(seed)
     xy = rng.uniform(-0.1, 0.1, (25, 2)) + [0.5, 0.0]
     f = rng.normal(size=(25, 3))
