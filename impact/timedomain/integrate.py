@@ -262,19 +262,8 @@ def integrate(batch: ImpactBatch, record: bool = False, max_steps: int = 40 * DE
         if np.any(ev):
             i = np.flatnonzero(ev)
             h = cols.h[i]
-            # the unclamped force may also vanish inside a step where x crosses 0 (a dashpot): the earlier root
-            s = _crossing(x0[i], xd0[i] * h, x1[i], xd1[i] * h, fu0[i], fu1[i], ev_x[i],
-                          ev_f[i] | ((fu0[i] > 0) & (fu1[i] < 0)))
             sub = cols.sub(i)
-            Z0 = Z[:, i]
-            Ze = model.rk4(sub, Z0, s * h)
-            # one Newton correction of an x-crossing
-            xe, xde = model.gaps(sub, Ze)
-            xcross = ev_x[i] & ~((fu0[i] > 0) & (fu1[i] < 0))
-            corr = np.where(xcross & (xde < 0), -xe / np.where(xde < 0, xde * h, -1.0), 0.0)
-            if np.any(corr != 0):
-                s = np.clip(s + corr, 1e-12, 1.0)
-                Ze = model.rk4(sub, Z0, s * h)
+            s, Ze = _separation(model, sub, Z[:, i], h, x0[i], xd0[i], x1[i], xd1[i], fu0[i], fu1[i], ev_x[i], ev_f[i])
             xe, _ = model.gaps(sub, Ze)
             gi = idx[i]
             out["contact_time_s"][gi] = t[i] - h + s * h
@@ -302,6 +291,67 @@ def integrate(batch: ImpactBatch, record: bool = False, max_steps: int = 40 * DE
     if record:
         out["history"] = _histories(hist, out, batch.step_s)
     return out
+
+
+#: where, as a fraction of the step before the deformation's return to zero, the force is probed for an earlier root
+SEPARATION_PROBE = 1e-3
+
+
+def _separation(model, sub, Z0, h, x0, xd0, x1, xd1, fu0, fu1, ev_x, ev_f):
+    """The fraction s of the step where the ball leaves, and the state there, for the rows of a step's event.
+
+    The earlier of: x returning to 0 (the Hermite root, one Newton correction on the partial RK4
+    step), and F_el + F_h returning to 0 with x > 0 (the strings let go first: a dashpot, or a
+    hysteresis term larger than the restoring force near x = 0, as F_h ~ F_el^n with n < 1). The
+    force is probed just before the x root on the partial step, as in
+    :func:`modalid.physics.clamped.integrate_clamped`, and its root is found by the Illinois
+    method on partial RK4 steps (not interpolated over the step).
+    """
+    s = _crossing(x0, xd0 * h, x1, xd1 * h, fu0, fu1, ev_x, ev_f | ((fu0 > 0) & (fu1 < 0)))
+    Ze = model.rk4(sub, Z0, s * h)
+    xe, xde = model.gaps(sub, Ze)
+    xcross = ev_x & ~((fu0 > 0) & (fu1 < 0))
+    corr = np.where(xcross & (xde < 0), -xe / np.where(xde < 0, xde * h, -1.0), 0.0)   # one Newton correction
+    if np.any(corr != 0):
+        s = np.clip(s + corr, 1e-12, 1.0)
+        Ze = model.rk4(sub, Z0, s * h)
+    # a force root before the x root (or a force crossing inside the step): refine it on partial steps
+    probe = np.where(xcross, s * (1.0 - SEPARATION_PROBE), 1.0)
+    g_probe = np.where(xcross, fu_at_rows(model, sub, Z0, h, slice(None), probe), fu1)
+    need = (fu0 > 0) & (g_probe <= 0)
+    if np.any(need):
+        j = np.flatnonzero(need)
+        sj = _illinois(lambda frac: fu_at_rows(model, sub, Z0, h, j, frac), np.zeros(j.size), probe[j], fu0[j],
+                       g_probe[j])
+        s = s.copy()
+        s[j] = np.clip(sj, 1e-12, 1.0)
+        Ze = model.rk4(sub, Z0, s * h)
+    return s, Ze
+
+
+def fu_at_rows(model, sub, Z0, h, rows, frac):
+    """F_el + F_h of ``rows`` after a partial RK4 step of ``frac`` of their step from Z0."""
+    part = sub if isinstance(rows, slice) else sub.sub(rows)
+    return model.deriv(part, model.rk4(part, Z0[:, rows], frac * h[rows]))[4]
+
+
+def _illinois(g, lo, hi, g_lo, g_hi, iters=30, tol=1e-10):
+    """Roots in [lo, hi] of g (vectorised over rows), g(lo) > 0 >= g(hi): the Illinois method (Dowell, Jarratt 1971)."""
+    lo, hi, g_lo, g_hi = lo.copy(), hi.copy(), g_lo.copy(), g_hi.copy()
+    side = np.zeros(lo.size)
+    for _ in range(iters):
+        den = np.where(g_hi - g_lo != 0, g_hi - g_lo, -1.0)
+        m = np.clip(hi - g_hi * (hi - lo) / den, lo, hi)
+        gm = g(m)
+        pos = gm > 0
+        lo, g_lo = np.where(pos, m, lo), np.where(pos, gm, g_lo)
+        hi, g_hi = np.where(pos, hi, m), np.where(pos, g_hi, gm)
+        g_hi = np.where(pos & (side > 0), 0.5 * g_hi, g_hi)          # the end kept twice is halved (Illinois)
+        g_lo = np.where(~pos & (side < 0), 0.5 * g_lo, g_lo)
+        side = np.where(pos, 1.0, -1.0)
+        if np.all(hi - lo <= tol):
+            break
+    return 0.5 * (lo + hi)
 
 
 def _crossing(x0, dx0, x1, dx1, f0, f1, ev_x, ev_f):

@@ -11,12 +11,12 @@ pytestmark = pytest.mark.numerics
 
 
 @pytest.mark.parametrize("law,ep,damping,dp,steps,rtol", [
-    # F_h ~ F_el^0.62 vanishes before x does; the full integrator finds that root by a linear interpolation of
-    # the force over the last step, not the probe of the clamped one (Tc 0.35 % off at its 120 steps, 6e-6 at 800)
+    # F_h ~ F_el^0.62 outweighs F_el near x = 0: the force vanishes before x does, inside the last step; both
+    # integrators probe the force before the x root and find its root on partial steps (was 0.35 % off at 120 steps)
     ("exponential", {"alpha_n": 99.0, "beta_per_m": 57.4}, "hunt_crossley_force",
-     {"damping_s_per_m": 0.0079, "damping_force_exponent": 0.62}, 800, 2e-5),
-    # a dashpot lets go of the ball at x > 0: the full integrator's linear interpolation of the force, O((h/Tc)^2)
-    ("exponential", {"alpha_n": 250.0, "beta_per_m": 50.0}, "kelvin_voigt", {"damping_n_s_per_m": 4.0}, 120, 1e-4),
+     {"damping_s_per_m": 0.0079, "damping_force_exponent": 0.62}, 120, 1e-6),
+    # a dashpot lets go of the ball at x > 0: the force's root on partial steps (was linear over the step, 1e-4)
+    ("exponential", {"alpha_n": 250.0, "beta_per_m": 50.0}, "kelvin_voigt", {"damping_n_s_per_m": 4.0}, 120, 1e-6),
     ("power", {"k_n_per_m_p": 2.5e5, "exponent": 1.6}, "hunt_crossley_rate",
      {"damping_coefficient": 0.1, "damping_rate_exponent": 0.5}, 120, 1e-6),
     ("exponential", {"alpha_n": 98.0, "beta_per_m": 57.7}, "hunt_crossley", {"damping_s_per_m": 0.01}, 120, 1e-6),
