@@ -213,14 +213,7 @@ def integrate(batch: ImpactBatch, record: bool = False, max_steps: int = 40 * DE
         starts up to separation.
     """
     n, dof = batch.output_vec.shape
-    out = {
-        "contact_time_s": np.full(n, np.nan), "peak_force_n": np.full(n, np.nan),
-        "max_deformation_m": np.full(n, np.nan), "pos": np.full((n, dof), np.nan), "vel": np.full((n, dof), np.nan),
-        "ball_velocity_m_per_s": np.full(n, np.nan), "hysteresis_energy_j": np.full(n, np.nan),
-        "modal_damping_energy_j": np.full(n, np.nan), "separation_deformation_m": np.full(n, np.nan),
-        "separated": np.zeros(n, bool),
-        "n_steps": np.zeros(n, int),
-    }
+    out = _empty_outputs(n, dof)
     if n == 0:
         return out
     model = _Model(batch)
@@ -245,12 +238,7 @@ def integrate(batch: ImpactBatch, record: bool = False, max_steps: int = 40 * DE
                              ("wm", (cols.c[3:] * V[3:]).sum(axis=0))):
                 hist[key].append(np.array(val))
         if step >= 2:   # local maxima at the previous sample, refined by a parabola
-            pk = (f_m1 >= f_m2) & (f_m1 > F0)
-            if np.any(pk):
-                fmax = np.where(pk, np.maximum(fmax, _parabola_peak(f_m2, f_m1, F0)), fmax)
-            pk = (x_m1 >= x_m2) & (x_m1 > x0)
-            if np.any(pk):
-                xmax = np.where(pk, np.maximum(xmax, _parabola_peak(x_m2, x_m1, x0)), xmax)
+            fmax, xmax = _refined_peak(fmax, f_m2, f_m1, F0), _refined_peak(xmax, x_m2, x_m1, x0)
         fmax, xmax = np.maximum(fmax, F0), np.maximum(xmax, x0)
         Zn = model.rk4(cols, Z, cols.h, k1)
         k1n, F1, x1, xd1, fu1 = model.deriv(cols, Zn)
@@ -291,6 +279,22 @@ def integrate(batch: ImpactBatch, record: bool = False, max_steps: int = 40 * DE
     if record:
         out["history"] = _histories(hist, out, batch.step_s)
     return out
+
+
+def _empty_outputs(n, dof) -> dict:
+    """The outputs of :func:`integrate` before any impact separates (NaN, not separated)."""
+    return {"contact_time_s": np.full(n, np.nan), "peak_force_n": np.full(n, np.nan),
+            "max_deformation_m": np.full(n, np.nan), "pos": np.full((n, dof), np.nan),
+            "vel": np.full((n, dof), np.nan), "ball_velocity_m_per_s": np.full(n, np.nan),
+            "hysteresis_energy_j": np.full(n, np.nan), "modal_damping_energy_j": np.full(n, np.nan),
+            "separation_deformation_m": np.full(n, np.nan), "separated": np.zeros(n, bool),
+            "n_steps": np.zeros(n, int)}
+
+
+def _refined_peak(best, y_m2, y_m1, y0):
+    """The running maximum with a local maximum at the previous sample refined by the parabola through three."""
+    pk = (y_m1 >= y_m2) & (y_m1 > y0)
+    return np.where(pk, np.maximum(best, _parabola_peak(y_m2, y_m1, y0)), best) if np.any(pk) else best
 
 
 #: where, as a fraction of the step before the deformation's return to zero, the force is probed for an earlier root
