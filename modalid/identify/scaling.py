@@ -184,18 +184,8 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         else:
             used.append("")
             psi, lv = np.sqrt(sig) * u, np.sqrt(sig) * v
-        vals = {}
-        if nd or len(ins) < len(outs):
-            for j, p in enumerate(outs):
-                vals.setdefault(p, []).append((psi[j], und_u[j]))
-        if nd or len(ins) >= len(outs):
-            for j, p in enumerate(ins):
-                vals.setdefault(p, []).append((lv[j], und_v[j]))
-        for n, p in enumerate(points):          # the determined values of a point, where it has any
-            known = [x for x, und in vals[p] if not und]
-            undetermined[n, k] = not known
-            vals[p] = known or [x for x, _ in vals[p]]
-        col = np.array([np.mean(vals[p]) for p in points])
+        col, undetermined[:, k] = _point_values(points, outs, ins, psi, lv, und_u, und_v,
+                                                 sides=(nd or len(ins) < len(outs), nd or len(ins) >= len(outs)))
         if col[np.argmax(np.abs(col))] < 0:
             col = -col
         if not nd:
@@ -206,6 +196,27 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     if warn and nd:
         _warn(rm, lam)
     return rm
+
+
+def _point_values(points, outs, ins, psi, lv, und_u, und_v, sides):
+    """One shape value per point: the mean of its determined values as an output (psi) and as an input (lv).
+
+    ``sides`` = (use the outputs, use the inputs). A point with no determined value takes the mean of the
+    others and is marked undetermined. Returns (values (n_points,), undetermined (n_points,)).
+    """
+    vals = {}
+    if sides[0]:
+        for j, p in enumerate(outs):
+            vals.setdefault(p, []).append((psi[j], und_u[j]))
+    if sides[1]:
+        for j, p in enumerate(ins):
+            vals.setdefault(p, []).append((lv[j], und_v[j]))
+    und = np.zeros(len(points), dtype=bool)
+    for n, p in enumerate(points):          # the determined values of a point, where it has any
+        known = [x for x, u in vals[p] if not u]
+        und[n] = not known
+        vals[p] = known or [x for x, _ in vals[p]]
+    return np.array([np.mean(vals[p]) for p in points]), und
 
 
 def rank_one(a, mask=None, noise=None, iterations=2000, tol=1e-9, full=False):
