@@ -27,6 +27,9 @@ from impact.restitution import initial_energy  # noqa: E402
 from modalid.model.file import write_model  # noqa: E402
 from modalid.data.replicas import ModalReplicas, StringBedReplicas  # noqa: E402
 
+# the test rackets' face points stop short of the rim (no frame points): the shapes there are extrapolated
+pytestmark = pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")
+
 STEP = 0.008
 R = 12
 SCALE = {q.key: q.scale for q in QUANTITIES}
