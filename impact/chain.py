@@ -34,6 +34,7 @@ from impact.result import Prediction
 from impact.shapes import flag_extrapolated
 from modalid.data import RacketModel
 from modalid.errors import InputError
+from impact.invariants import check_before_writing
 
 
 def _timedomain(model, xy, cond, **options) -> Prediction:
@@ -107,5 +108,4 @@ def predict(racket, points, conditions: Conditions | None = None, *, method: str
     xy = _points(points)
     pred = PREDICTORS[method](model, xy, conditions, **method_options)
     pred = flag_extrapolated(pred, model)               # shapes farther than the stated distance from every point
-    from impact.invariants import check_before_writing
     return check_before_writing(pred, model, None if isinstance(racket, RacketModel) else racket)   # energy never created

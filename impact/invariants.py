@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from modalid.errors import InputError
+from modalid.inputs import current
 
 #: tolerance of the energy inequalities (rounding of the sums)
 ENERGY_RTOL = 1e-9
@@ -117,7 +118,6 @@ def check_before_writing(pred, model, file=None):
     The library (``impact.predict`` from Python) returns what the equations give, flags and all, so that
     the equations can be studied beyond their physical range; a command refuses to write it.
     """
-    from modalid.inputs import current
     if current().protect:
         check_prediction(pred, model, file)
     return pred

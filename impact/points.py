@@ -11,6 +11,7 @@ import numpy as np
 from modalid.errors import InputError
 
 from impact.defaults import DEFAULT_CENTERLINE_POINTS  # noqa: F401  (re-exported)
+from modalid.ranges import as_number, check
 
 #: the named locations of a racket (``impact compare``, ``impact compare-methods``), on the long axis
 LOCATIONS = ("centre", "top", "throat")
@@ -63,7 +64,6 @@ def grid_axes(props, step_m: float):
     -------
     (xs, ys) : tuple of ndarray
     """
-    from modalid.ranges import as_number, check
     step = as_number(step_m, place="grid step")
     if not (np.isfinite(step) and step > 0):
         raise InputError(f"must be > 0, got {step_m!r}", place="grid step")
@@ -109,7 +109,6 @@ def parse_point(text: str) -> tuple[float, float]:
         raise InputError(f"expected X,Y in metres (for example 0.51,0.02), got {text!r}", place="--at") from None
     if not (np.isfinite(x) and np.isfinite(y)):
         raise InputError(f"coordinates must be finite, got {text!r}", place="--at")
-    from modalid.ranges import check
     check("point_x_m", x, place=f"option --at {text}", warn=False)
     check("point_y_m", y, place=f"option --at {text}", warn=False)
     return x, y

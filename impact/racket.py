@@ -8,6 +8,8 @@ import numpy as np
 
 from modalid.data import RacketModel
 from modalid.errors import InputError
+from modalid.model.checks import check_model
+from modalid.model.file import read_model
 
 #: the models load_racket has checked (a RacketModel is frozen: checked once, it stays good)
 _READY: "weakref.WeakSet" = weakref.WeakSet()
@@ -35,14 +37,12 @@ def load_racket(racket) -> RacketModel:
         return racket
     if isinstance(racket, RacketModel):
         model, where = racket, None
-        from modalid.model.checks import check_model
         try:
             check_model(model)
         except InputError as exc:
             raise InputError(exc.problem, place=f"racket '{model.name}'" + (f", {exc.place}" if exc.place else "")) \
                 from None
     elif isinstance(racket, (str, os.PathLike)):
-        from modalid.model.file import read_model
         model, where = read_model(racket, require=()), racket
     else:
         raise InputError(f"expected a RacketModel or a model-file path, got {type(racket).__name__}",

@@ -43,6 +43,7 @@ H. Wendland, *Scattered Data Approximation*, Cambridge University Press, 2005
 from __future__ import annotations
 
 import numpy as np
+from impact.shapes import FaceShapes, ShapeField
 
 #: at most this many leave-one-out refits (evenly spread over the points when there are more)
 MAX_LOO_POINTS = 80
@@ -65,7 +66,6 @@ def spacing(point_xy_m) -> float:
 
 def leave_one_out(point_xy_m, mode_shape) -> tuple[np.ndarray, np.ndarray]:
     """(r (n_used, m), d (n_used,)): leave-one-out misses [1/sqrt(kg)] and nearest-point distances [m]."""
-    from impact.shapes import FaceShapes
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
     n = xy.shape[0]
@@ -162,7 +162,6 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     ndarray (n, m)
         Zero at the measured points.
     """
-    from impact.shapes import ShapeField
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
     face = np.asarray(face_mask, bool).reshape(-1)
@@ -191,7 +190,6 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
 def _field_leave_one_out(xy, phi, face):
     """(indices (n_used,), leave-one-out misses (n_used, m) of the whole field, nearest-point distances
     (n_used,) [m])."""
-    from impact.shapes import ShapeField
     n = xy.shape[0]
     dist = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
     np.fill_diagonal(dist, np.inf)

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from modalid.errors import InputError
+from modalid.errors import InputError, PhysicsWarning
 
 #: taper length of the hand-over from the face spline to the spline through all points [m]
 TAPER_M = 0.01
@@ -426,7 +426,6 @@ def flag_extrapolated(pred, model, *, warn=True):
     import dataclasses
     import warnings
 
-    from modalid.errors import PhysicsWarning
     modal = model.modal
     if modal is None or modal.n_modes == 0 or len(pred) == 0:
         return pred

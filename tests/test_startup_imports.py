@@ -112,8 +112,8 @@ def test_centreline_prediction_imports_only_the_approximate_chain(tmp_path):
     assert (tmp_path / "p.csv").read_text().count("\n") == 42            # header + 41 points
     mods = set(got["modules"])
     assert {"impact.chain", "impact.approximate", "numpy", "h5py"} <= mods
-    forbidden = ("impact.timedomain", "impact.uncertainty", "impact.maps", "impact.compare", "impact.report",
-                 "impact.sweep", "impact.plotting", "modalid.identify.pipeline", "modalid.stringbed",
+    forbidden = ("impact.timedomain", "impact.analysis", "impact.views", "impact.whatif",
+                 "impact.sweep", "modalid.identify", "modalid.stringbed", "modalid.pipeline",
                  "modalid.frf.estimate", "pandas", "matplotlib", "tqdm", "dask", "distributed", "pyarrow",
                  "scipy.optimize", "numba")
     bad = sorted(m for m in mods if any(m == f or m.startswith(f + ".") for f in forbidden))

@@ -30,6 +30,11 @@ import numpy as np
 from modalid.errors import InputError
 
 from impact.points import LOCATION_FRACTION, LOCATIONS, location_points  # noqa: F401  (re-exported)
+from impact.analysis.maps import DEFAULT_STEP_M, face_map
+from impact.analysis.sweetspots import centreline_points
+from impact.chain import predict
+from impact.conditions import Conditions
+from impact.racket import load_racket
 
 COMPARED = (("e_r", "cor"), ("e", "rebound_power"), ("V_B", "ball_exit_speed_m_per_s"))
 SUMMARY_COLUMNS = ("racket", "location", "quantity", "value", "ratio_to_reference")
@@ -108,11 +113,6 @@ def compare_rackets(models, reference=0, conditions=None, step_m=None, n_centrel
     -------
     Comparison
     """
-    from impact.chain import predict
-    from impact.racket import load_racket
-    from impact.conditions import Conditions
-    from impact.analysis.maps import DEFAULT_STEP_M, face_map
-    from impact.analysis.sweetspots import centreline_points
 
     models = list(models)
     if not models:

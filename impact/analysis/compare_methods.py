@@ -25,6 +25,14 @@ from modalid.errors import InputError
 
 from impact.defaults import DEFAULT_CENTERLINE_POINTS as DEFAULT_CENTRELINE_POINTS
 from impact.defaults import DEFAULT_METHODS_GRID_STEP_M as DEFAULT_GRID_STEP_M
+from impact import contact
+from impact.analysis.histories import impact_histories
+from impact.chain import predict
+from impact.conditions import Conditions
+from impact.points import LOCATIONS, centerline, face_grid, location_points
+from impact.racket import load_racket
+from impact.timedomain.beam import beam_modal_model
+from impact.timedomain.contact import clamped_impacts_of
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +86,6 @@ class MethodComparison:
         """
         import pandas as pd
 
-        from impact.points import LOCATIONS
         frames = []
         for set_name, preds in self.sets.items():
             a = preds["approximate"]
@@ -94,7 +101,6 @@ class MethodComparison:
 
     def summary(self) -> list[dict]:
         """Rows: at each named location and over the face grid (mean and largest |difference|)."""
-        from impact.points import LOCATIONS
         rows = []
         for sym, label, unit, scale in QUANTITIES:
             a, t = self.values("locations", sym, "approximate"), self.values("locations", sym, "timedomain")
@@ -143,8 +149,6 @@ def clamped_check(model, n_speeds=25) -> dict:
         ``test_speed_m_per_s``, ``test_contact_time_s``, ``test_peak_force_n``
         (NaN where not measured), ``test_cor``.
     """
-    from impact import contact
-    from impact.timedomain.contact import clamped_impacts_of
 
     sb, m_b = model.stringbed, float(model.ball.mass_kg)
     lo, hi = sb.speed_min_m_per_s, sb.speed_max_m_per_s
@@ -176,7 +180,6 @@ def clamped_check(model, n_speeds=25) -> dict:
 
 def with_beam_modes(model, first_frequency_hz, n_modes=3, damping_ratio=0.005):
     """The model with beam-like modes (:mod:`impact.timedomain.beam`) in place of its /modal group."""
-    from impact.timedomain.beam import beam_modal_model
     if not (np.isfinite(first_frequency_hz) and first_frequency_hz > 0):
         raise InputError(f"must be > 0, got {first_frequency_hz!r}", place="option --beam-modes-hz")
     modal = beam_modal_model(model.properties, first_frequency_hz, n_modes=n_modes, damping_ratio=damping_ratio)
@@ -199,11 +202,6 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
     progress, workers
         Of the time-domain integration (:func:`impact.timedomain.predict.integrate_all`).
     """
-    from impact.analysis.histories import impact_histories
-    from impact.chain import predict
-    from impact.conditions import Conditions
-    from impact.points import LOCATIONS, centerline, face_grid, location_points
-    from impact.racket import load_racket
 
     model = load_racket(racket)
     cond = Conditions() if conditions is None else conditions

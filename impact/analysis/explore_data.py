@@ -25,6 +25,13 @@ import numpy as np
 
 from modalid.errors import InputError
 from impact.defaults import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS  # noqa: F401  (re-exported)
+from impact.analysis.compare import LOCATIONS, _unique_names, location_points
+from impact.analysis.maps import grid_for, predict_points, values_on_grid
+from impact.analysis.sweetspots import centreline_points, sweet_spots
+from impact.analysis.uncertainty import has_replicas, predict_replicas
+from impact.chain import predict
+from impact.racket import load_racket
+from impact.restitution import initial_energy
 
 
 @dataclass(frozen=True)
@@ -151,7 +158,6 @@ def quantity_values(columns, ball_mass_kg) -> dict:
     E1/E0 = vibration_energy_j / E0 with E0 = m_B M_r / (m_B + M_r) U^2 / 2
     (:func:`impact.restitution.initial_energy`).
     """
-    from impact.restitution import initial_energy
     out = {}
     for q in QUANTITIES:
         if q.column:
@@ -183,10 +189,6 @@ def check_speeds(speeds) -> tuple:
 
 def _racket_at(model, grid, cond, confidence, progress):
     """SpeedData and (n_replicas, notes) of one racket at one condition."""
-    from impact.chain import predict
-    from impact.analysis.compare import LOCATIONS, location_points
-    from impact.analysis.maps import predict_points, values_on_grid
-    from impact.analysis.sweetspots import centreline_points, sweet_spots
 
     m_b = model.ball.mass_kg
     pts = grid.points()
@@ -199,7 +201,6 @@ def _racket_at(model, grid, cond, confidence, progress):
     spots = sweet_spots(model, cond, pred, cl)
     lo, hi, n_rep, notes = {}, {}, 0, ()
     if confidence is not None:
-        from impact.analysis.uncertainty import predict_replicas
         rp = predict_replicas(model, pts, cond, progress=progress)
         lo_cols, hi_cols = {}, {}
         for c in rp.columns:
@@ -244,11 +245,6 @@ def explore_data(models, conditions, ball_speeds_m_per_s=None, reference=0, step
     ExploreData
     """
     import dataclasses
-
-    from impact.analysis.compare import _unique_names
-    from impact.analysis.maps import grid_for
-    from impact.racket import load_racket
-    from impact.analysis.uncertainty import has_replicas
 
     models = [load_racket(m) for m in models]
     if not models:

@@ -30,6 +30,11 @@ import dataclasses
 import numpy as np
 
 from modalid.errors import InputError
+from impact.approximate import predict as approximate_prediction
+from impact.racket import load_racket
+from impact.timedomain.integrate import integrate
+from impact.timedomain.model import N_RIGID
+from impact.timedomain.predict import setup
 
 HISTORY_COLUMNS = ("time_s", "force_n", "deformation_m", "ball_velocity_m_per_s", "frame_velocity_m_per_s",
                    "vibration_velocity_m_per_s", "approximate_force_n", "in_contact")
@@ -56,7 +61,6 @@ def _mode_amplitudes(modal, res, approx, i, w):
     phi_ik a_k (signed by phi_jk, the direction of the modal impulse).
     Approximate: V_ik = phi_ik phi_jk |S(f_k)| (docs/equations.rst §6).
     """
-    from impact.timedomain.model import N_RIGID
     q, qd = res["pos"][i, N_RIGID:], res["vel"][i, N_RIGID:]
     a = np.sqrt(qd * qd + (w * q) ** 2)
     phi_j = np.asarray(approx["mode_shape_at_impact"][i], dtype=float)
@@ -91,11 +95,6 @@ def impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S):
         ``contact_time_s``, ``approximate_contact_time_s`` and ``index`` (the
         point's position in ``points``).
     """
-    from impact.approximate import predict as approximate_prediction
-    from impact.racket import load_racket
-    from impact.timedomain.integrate import integrate
-    from impact.timedomain.model import N_RIGID
-    from impact.timedomain.predict import setup
 
     model = load_racket(racket)
     xy = np.asarray(points, dtype=float).reshape(-1, 2)

@@ -36,6 +36,12 @@ import numpy as np
 from modalid.errors import InputError
 
 from impact.defaults import DEFAULT_MAP_STEP_M, MAP_QUANTITIES, SENSE  # noqa: F401  (re-exported)
+from impact.analysis.sweetspots import sweet_spots
+from impact.chain import predict
+from impact.conditions import Conditions
+from impact.racket import load_racket
+from impact.result import Prediction, QUANTITY_ALIASES
+from modalid.ranges import check
 # default threshold when none is given: a fraction of the racket's best value on the face
 DEFAULT_FRACTION = {"above": 0.9, "below": 0.5}
 DEFAULT_STEP_M = DEFAULT_MAP_STEP_M
@@ -174,7 +180,6 @@ def map_grid(center_x_m, semi_axis_long_m, semi_axis_cross_m, step_m=DEFAULT_STE
     h = float(step_m)
     if not (math.isfinite(h) and h > 0):
         raise InputError(f"must be a positive number of metres, got {step_m!r}", place="grid step")
-    from modalid.ranges import check
     check("grid_step_m", h, place="grid step", warn=False)        # mm given as m: the unit, named
     if h > min(a, b) / 2:
         raise InputError(f"{h} m is too coarse for a head of semi-axes {a} m x {b} m (at most {min(a, b) / 2} m)",
@@ -335,9 +340,6 @@ def predict_points(model, points_m, conditions, progress=None, desc="predict"):
     """
     from tqdm import tqdm
 
-    from impact.chain import predict
-    from impact.result import Prediction
-
     pts = np.asarray(points_m, dtype=float).reshape(-1, 2)
     if len(pts) <= CHUNK:
         return predict(model, pts, conditions, keep_point_amplitudes=False)
@@ -441,9 +443,6 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     threshold_rule : str, optional
         Words for how an absolute ``threshold`` was chosen (shown in outputs).
     """
-    from impact.racket import load_racket
-    from impact.conditions import Conditions
-    from impact.result import QUANTITY_ALIASES
 
     model = load_racket(model)
     if quantity not in SENSE:
@@ -462,7 +461,6 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     area = sweet_area_m2(grid, values, T, sense, refine)
     found = ()
     if spots:
-        from impact.analysis.sweetspots import sweet_spots
         found = sweet_spots(model, conditions, pred)
     return FaceMap(racket=model.name, quantity=quantity, column=column, grid=grid, values=values, prediction=pred,
                    threshold=T, threshold_rule=rule, sense=sense, sweet_area_m2=area,

@@ -31,9 +31,12 @@ from typing import Any
 
 import numpy as np
 
-from impact.conditions import METHODS  # noqa: F401  (the methods compared, in this order; re-exported)
+from impact.conditions import Conditions, METHODS  # noqa: F401  (the methods compared, in this order; re-exported)
 from impact.io import ReboundTests
 from modalid.errors import InputError
+from impact.analysis.sweetspots import centreline_points
+from impact.chain import predict
+from impact.racket import load_racket
 
 REPORT_COLUMNS = ("x_m", "y_m", "inbound_speed_m_per_s", "measured_rebound_power",
                   "predicted_rebound_power_approximate", "predicted_rebound_power_timedomain",
@@ -47,7 +50,6 @@ MAX_LINES = 4          # centreline curves: one per distinct ball speed up to th
 
 def rest_conditions(ball_speed_m_per_s):
     """Conditions of the rebound test: free racket at rest, the given ball speed."""
-    from impact.conditions import Conditions
     return Conditions(ball_speed_m_per_s=float(ball_speed_m_per_s), racket_speed_m_per_s=0.0, grip="free")
 
 
@@ -155,9 +157,6 @@ def rebound_report(model, tests: ReboundTests, n_centreline=101) -> ReboundRepor
     n_centreline : int
         Points of the predicted e along the centreline (for the plot).
     """
-    from impact.chain import predict
-    from impact.racket import load_racket
-    from impact.analysis.sweetspots import centreline_points
 
     model = load_racket(model)
     props = model.properties

@@ -24,6 +24,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from impact.chain import predict
+from impact.points import centerline
+from impact.vibration import shapes_at
 
 CENTRELINE_POINTS = 701
 
@@ -71,7 +74,6 @@ def _none(key, name, note):
 
 def centreline_points(props, n=CENTRELINE_POINTS) -> np.ndarray:
     """n points (x, 0) [m] along the long axis across the head ellipse, ends on the rim."""
-    from impact.points import centerline
     return centerline(props, n=n)
 
 
@@ -131,8 +133,6 @@ def mode1_node(model, points_m=None) -> tuple:
     """
     from scipy.optimize import brentq
 
-    from impact.vibration import shapes_at
-
     name = "node of mode 1 on the long axis"
     if model.modal is None:
         return (_none("mode1_node", name, "rigid model (no /modal group): no frame modes"),)
@@ -178,7 +178,6 @@ def dead_spots(model, conditions, centreline_prediction, predict_at=None) -> tup
     ok = np.isfinite(e)
     if predict_at is None:
         def predict_at(xv):
-            from impact.chain import predict
             return float(predict(model, np.array([[xv, 0.0]]), conditions)["rebound_power"][0])
     out = []
     if not ok.any():
@@ -222,7 +221,6 @@ def sweet_spots(model, conditions, grid_prediction, centreline_prediction=None) 
         Predictions along the centreline (computed when not given).
     """
     if centreline_prediction is None:
-        from impact.chain import predict
         centreline_prediction = predict(model, centreline_points(model.properties), conditions)
     return (mode1_node(model)
             + (centre_of_percussion(model.properties),)

@@ -38,6 +38,8 @@ from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
 from modalid.data.replicas import check_confidence, percentile_interval
+from impact.chain import _points, predict
+from impact.racket import load_racket
 
 #: columns that carry an interval (those the replicas move); the issue's five first
 INTERVAL_COLUMNS = ("cor", "rebound_power", "ball_exit_speed_m_per_s", "contact_time_s", "vibration_energy_j",
@@ -226,8 +228,6 @@ def predict_replicas(model, points, conditions: Conditions | None = None, per_re
     -------
     ReplicaPrediction
     """
-    from impact.chain import _points, predict
-    from impact.racket import load_racket
 
     conditions = Conditions() if conditions is None else conditions
     model = load_racket(model)

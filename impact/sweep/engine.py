@@ -30,6 +30,15 @@ from pathlib import Path
 import numpy as np
 
 from impact.result import COLUMNS
+from impact.chain import predict
+from impact.racket import load_racket
+from impact.sweep.store import ChunkStore
+from impact.whatif import apply_edits, check_masses
+from impact.whatif.edit import LATERAL_CG_WARNING_M
+from impact.whatif.masses import lateral_cg_offset_m
+from impact.whatif.tension import check_retension
+from modalid import __version__
+from modalid.inputs import sha256_of
 
 #: each method's options in a sweep's workers (one process a worker, no bars)
 METHOD_OPTIONS = {"approximate": {"keep_point_amplitudes": False}, "timedomain": {"workers": 1, "progress": False}}
@@ -109,7 +118,6 @@ def variant_model(base, variant: Variant, warn=False):
     """The model of a variant (:func:`impact.whatif.apply_edits`; the base itself without edits)."""
     if not variant.add_mass and variant.string_tension_n is None:
         return base
-    from impact.whatif import apply_edits
     model, _ = apply_edits(base, variant.add_mass, variant.string_tension_n, name=variant.name, warn=warn,
                            place=f"variant '{variant.name}' add_mass")
     return model
@@ -117,10 +125,6 @@ def variant_model(base, variant: Variant, warn=False):
 
 def check_variants(base, variants) -> list[str]:
     """Refuse impossible edits before any task runs; return warnings (one line each)."""
-    from impact.whatif import check_masses
-    from impact.whatif.masses import lateral_cg_offset_m
-    from impact.whatif.tension import check_retension
-    from impact.whatif.edit import LATERAL_CG_WARNING_M
 
     props = base.properties
     off_axis = []
@@ -143,8 +147,6 @@ def check_variants(base, variants) -> list[str]:
 def compute_rows(base, plan: Plan, r0: int, r1: int):
     """Rows [r0, r1) of a sweep as a pyarrow Table (runs on a worker)."""
     import pyarrow as pa
-
-    from impact.chain import predict
 
     n_pts, n_cond = plan.n_points, len(plan.condition_rows)
     parts = {c: [] for c in plan.columns}
@@ -228,7 +230,6 @@ class SweepResult:
 
 
 def _metadata(spec, racket_sha, fp):
-    from modalid import __version__
     return {"spec": spec.as_dict(), "spec_file": str(spec.file), "racket_sha256": racket_sha, "fingerprint": fp,
             "package_version": __version__,
             "created_utc": _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()}
@@ -252,10 +253,6 @@ def run_sweep(spec, output, *, scheduler=None, workers=None, client=None, progre
         tqdm progress bar on stderr (None: only when stderr is a terminal).
     """
     from tqdm import tqdm
-
-    from impact.racket import load_racket
-    from impact.sweep.store import ChunkStore
-    from modalid.inputs import sha256_of
 
     require_sweep_dependencies()
     base = load_racket(spec.racket)

@@ -43,6 +43,9 @@ import numpy as np
 from impact.conditions import METHODS, Conditions, Swing
 from modalid.errors import InputError
 from modalid.io.tomlfile import load_toml
+from impact import points as pts
+from impact.io import read_impact_points
+from modalid import __version__
 
 TOP_FIELDS = ("racket", "method", "points", "chunk_rows", "conditions", "variant")
 SWING_FIELDS = ("torque_n_m", "arm_inertia_kg_m2", "shoulder_to_grip_m", "grip_axis_m")
@@ -265,8 +268,6 @@ def default_chunk_rows(n_points: int) -> int:
 
 def resolve_points(spec: SweepSpec, props) -> np.ndarray:
     """The impact points (n, 2) [m] of a spec, on the racket's face."""
-    from impact import points as pts
-    from impact.io import read_impact_points
     p = spec.points
     if isinstance(p, Path):
         return read_impact_points(p)
@@ -278,7 +279,6 @@ def resolve_points(spec: SweepSpec, props) -> np.ndarray:
 
 def fingerprint(spec: SweepSpec, racket_sha256: str, xy: np.ndarray) -> str:
     """SHA-256 of everything a sweep's rows depend on (spec, racket file, points, package version)."""
-    from modalid import __version__
     h = hashlib.sha256()
     d = spec.as_dict()
     d.pop("racket")                           # the file's digest stands for it (the folder may move)

@@ -24,6 +24,7 @@ import warnings
 from pathlib import Path
 
 from modalid.errors import InputError
+from modalid.outputs import atomic_path
 
 MANIFEST = "manifest.json"
 _CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
@@ -141,8 +142,6 @@ class ChunkStore:
     def merge(self, schema) -> Path:
         """Merge every chunk, in order, into the output (atomically); return the output path."""
         import pyarrow.parquet as pq
-
-        from modalid.outputs import atomic_path
 
         with atomic_path(self.output) as tmp:
             with pq.ParquetWriter(tmp, schema) as writer:

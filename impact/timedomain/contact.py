@@ -64,6 +64,7 @@ from modalid.physics.clamped import contact_time_estimate, integrate_clamped, st
 from modalid.physics.laws import hunt_crossley_number
 
 from impact.timedomain.integrate import DEFAULT_STEPS_PER_CONTACT, ImpactBatch
+from modalid.errors import PhysicsWarning
 
 
 
@@ -102,7 +103,6 @@ def contact_law(model, warn: bool = True) -> ContactLaw:
     if warn:
         import warnings
 
-        from modalid.errors import PhysicsWarning
         warnings.warn(f"{model.name}: the string bed has no dynamic law, so the time domain runs on its elastic "
                       f"(Kawazoe) law with damping calibrated to e_BG, whose integrated contact times are not the "
                       f"measured ones; fit one with 'modalid stringbed COR.csv' (contact times needed) and rebuild "

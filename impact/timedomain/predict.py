@@ -88,7 +88,14 @@ from impact.result import COLUMNS, Prediction
 from impact.timedomain.contact import calibrate_damping, contact_law, contact_time_estimate
 from impact.timedomain.integrate import DEFAULT_STEPS_PER_CONTACT, MAX_CONTACT_FACTOR, STABILITY_OMEGA_H, ImpactBatch, \
     integrate
-from impact.timedomain.model import N_RIGID, input_vectors, modal_diagonals, output_vectors
+from impact.timedomain.model import N_RIGID, generalised_masses, input_vectors, modal_diagonals, output_vectors
+from impact.contact import deformation
+from impact.invariants import check_before_writing, check_integration_work
+from impact.racket import load_racket
+from impact.timedomain.pool import run_in_pool
+from impact.vibration import face_shapes
+from modalid.errors import InputError, ValidationError
+from modalid.physics.laws import LAWS
 
 DEFAULT_CHUNK = 2048
 PARALLEL_MIN_IMPACTS = 4096
@@ -99,7 +106,6 @@ def _points(points) -> np.ndarray:
     if xy.shape == (2,):
         xy = xy[None, :]
     if xy.ndim != 2 or xy.shape[1] != 2:
-        from modalid.errors import InputError
         raise InputError(f"impact points must be an array (n, 2) of x, y [m], got shape {xy.shape}", place="points")
     return xy
 
@@ -113,7 +119,6 @@ def setup(model, xy, conditions: Conditions, steps_per_contact=DEFAULT_STEPS_PER
         ``info`` holds the per-point quantities of the on-face points (``on``
         mask over ``xy``, x, y, v, V_R, U, e_BG, M_r, mu, shapes, frequencies).
     """
-    from impact.vibration import face_shapes
 
     props, sb = model.properties, model.stringbed
     m_b = float(model.ball.mass_kg)
@@ -162,7 +167,6 @@ def setup(model, xy, conditions: Conditions, steps_per_contact=DEFAULT_STEPS_PER
                         vel0=vel0, ball_velocity0=v.copy(), damping_s_per_m=ch, step_s=h, ball_mass_kg=m_b,
                         law=contact.law, params=dict(contact.params), damping_law=contact.damping_law,
                         damping_params=dict(contact.damping_params) if contact.dynamic else {})
-    from impact.invariants import check_integration_work
     check_integration_work(len(x), tc_est, h, float(freq.max(initial=0.0)), contact)    # before any step is taken
     max_steps = int(np.ceil(MAX_CONTACT_FACTOR * np.max(tc_est / h))) if len(x) else 1
     info = dict(on=on, x=x, y=y, v=v, v_r=v_r, U=U, e_bg=e_bg, m_r=m_r, mu=mu, phi=phi, freq=freq, zeta=zeta,
@@ -213,7 +217,6 @@ def integrate_all(batch: ImpactBatch, max_steps: int, *, workers=None, chunk=DEF
                 parts.append(_run_chunk((_chunk(batch, sl), max_steps)))
                 bar.update(sl.stop - sl.start)
         else:       # worker processes that die with this one (impact.timedomain.pool: why not Dask)
-            from impact.timedomain.pool import run_in_pool
             parts = run_in_pool(_run_chunk, [(_chunk(batch, sl), max_steps) for sl in slices], workers,
                                 on_result=lambda i, r: bar.update(slices[i].stop - slices[i].start))
     finally:
@@ -225,7 +228,6 @@ def integrate_all(batch: ImpactBatch, max_steps: int, *, workers=None, chunk=DEF
 
 def outcomes(batch: ImpactBatch, res: dict, info: dict, stringbed) -> dict:
     """The physical quantities of integrated impacts (see the module docstring)."""
-    from impact.contact import deformation
 
     m_b = batch.ball_mass_kg
     c = batch.output_vec
@@ -243,7 +245,6 @@ def outcomes(batch: ImpactBatch, res: dict, info: dict, stringbed) -> dict:
     q, qd = pos[:, N_RIGID:], vel[:, N_RIGID:]
     modal_e = 0.5 * (qd * qd + w2[None, :] * q * q)
     e1 = modal_e.sum(axis=1)
-    from modalid.physics.laws import LAWS
     law = LAWS[batch.law]
     e_h = res["hysteresis_energy_j"]
     # strain energy left in the bed when the strings let go of the ball first: lost to the ball, the bed's loss
@@ -255,7 +256,6 @@ def outcomes(batch: ImpactBatch, res: dict, info: dict, stringbed) -> dict:
     f_el = law.force(xmax, **batch.params)
     _, d_ball, d_str = deformation(f_el, stringbed)
     # energy in and out (lab frame): nothing may be created
-    from impact.timedomain.model import generalised_masses
     mg = generalised_masses(info["body"], vel.shape[1] - N_RIGID)
     vel0 = batch.vel0
     e_in = 0.5 * m_b * v * v + 0.5 * np.einsum("ij,j,ij->i", vel0, mg, vel0)
@@ -290,7 +290,6 @@ def _check_energy(e_in, e_out, separated):
     """Refuse a result that created energy: E_out <= E_in (1 + ENERGY_TOLERANCE) for every separated impact."""
     ok = ~separated | (e_out <= e_in * (1.0 + ENERGY_TOLERANCE))
     if not np.all(ok):
-        from modalid.errors import ValidationError
         i = int(np.flatnonzero(~ok)[0])
         raise ValidationError(f"the integration created energy: E_out {e_out[i]:.6g} J > E_in {e_in[i]:.6g} J (the "
                               f"step is too long for this contact law; raise steps_per_contact)",
@@ -331,14 +330,12 @@ def predict_timedomain(racket, points, conditions: Conditions | None = None, *,
         ``natural_frequency_hz``, ``on_face``.  Points that did not separate
         within 40 estimated contact times get NaN and the flag ``no_separation``.
     """
-    from impact.racket import load_racket
 
     conditions = Conditions() if conditions is None else conditions
     model = load_racket(racket)
     xy = _points(points)
     pred = timedomain_prediction(model, xy, conditions, steps_per_contact=steps_per_contact, workers=workers,
                                  chunk=chunk, progress=progress)
-    from impact.invariants import check_before_writing
     return check_before_writing(pred, model)
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from modalid.errors import InputError
 
 
 def half_sine_force(time_s, peak_force_n, contact_time_s):
@@ -172,7 +173,6 @@ def impact_vibration(prediction, modal, index=0, duration_s=None) -> VibrationRe
     """
     phi_j = prediction.intermediate["mode_shape_at_impact"][index]
     if phi_j.size == 0 or not np.all(np.isfinite(phi_j)):
-        from modalid.errors import InputError
         why = "the racket is rigid (no modes)" if phi_j.size == 0 else "the point is outside the face"
         raise InputError(f"no vibration to simulate at impact {index}: {why}", place="impact_vibration")
     return vibration_response(modal.natural_frequency_hz, modal.damping_ratio, modal.mode_shape, phi_j,

@@ -26,6 +26,10 @@ import json
 from pathlib import Path
 
 import numpy as np
+from impact.analysis.explore_data import QUANTITIES
+from impact.views import html
+from modalid import __version__
+from modalid.errors import InputError
 
 EXTRA = "explore"
 REFINE = 4          # sub-cells per grid step of the page's sweet area (impact.analysis.maps.DEFAULT_REFINE)
@@ -36,7 +40,6 @@ def require_plotly():
     try:
         import plotly.offline
     except ImportError:
-        from modalid.errors import InputError
         raise InputError(f"needs the plotly package: pip install 'modalid-impact[{EXTRA}]'",
                          place="impact explore") from None
     return plotly.offline
@@ -57,8 +60,6 @@ def _spot(s, xc):
 
 def page_data(data) -> dict:
     """The JSON the page's script reads (see ``explore.js``)."""
-    from impact.views import html
-    from impact.analysis.explore_data import QUANTITIES
 
     rackets = []
     for r in data.rackets:
@@ -119,8 +120,6 @@ _STYLE_EXTRA = """
 
 def explore_page(data, title="Racket explorer") -> str:
     """The whole page (HTML text) of :class:`impact.analysis.explore_data.ExploreData`."""
-    from impact.views import html
-    from modalid import __version__
 
     po = require_plotly()
     script = (Path(__file__).with_name("explore.js")).read_text(encoding="utf-8")
@@ -170,7 +169,6 @@ plotly.js inlined, no network needed. Values are computed in SI units and shown 
 
 def conditions_words(data) -> str:
     """The conditions common to every ball speed, in words (the ball's speed left out)."""
-    from impact.views import html
     ref = next(r for r in data.rackets if r.name == data.reference)
     text = html.conditions_text(data.conditions[0], ref.properties.grip_axis_from_butt_m)
     return text.split("; ", 1)[1] if "; " in text else text

@@ -10,6 +10,7 @@ one followed, with no script at all; :data:`SCRIPT` adds highlighting on hover
 from __future__ import annotations
 
 import numpy as np
+from impact.views.html import escape
 
 STYLE = """
 svg.face circle { stroke: #222; stroke-width: 0.6; fill-opacity: 0.85; cursor: pointer; }
@@ -47,7 +48,6 @@ def face_svg(props, x_m, y_m, titles, colors=None, width_px=300) -> str:
     -----
     Drawing units are millimetres: horizontal = y, vertical = x_c + a - x (the tip up).
     """
-    from impact.views.html import escape
 
     xc, a, b = props.head_center_from_butt_m, props.head_semi_axis_long_m, props.head_semi_axis_cross_m
     pad = 0.012
@@ -69,7 +69,6 @@ def face_svg(props, x_m, y_m, titles, colors=None, width_px=300) -> str:
 
 def linked_table(rows, columns, headers, text_columns=(), link_column=None) -> str:
     """:func:`impact.html.table` with row k as ``id="row-<k>"`` and ``link_column`` linking to ``#pt-<k>``."""
-    from impact.views.html import escape
 
     text_columns = set(text_columns)
     link_column = columns[0] if link_column is None else link_column

@@ -7,13 +7,16 @@ from pathlib import Path
 import numpy as np
 
 from impact.timedomain.quantities import QUANTITIES
+from impact.points import LOCATIONS
+from impact.views import html
+from impact.views.timedomain_plots import plot_centreline_methods, plot_clamped_check, plot_difference_map, plot_force_history, plot_mode_amplitudes
+from modalid.outputs import OutputSet
 
 SUMMARY_COLUMNS = ("quantity", "where", "approximate", "timedomain", "difference", "ratio", "unit")
 
 
 def _conditions(cmp) -> str:
     """The conditions in words, without the method (both are run)."""
-    from impact.views import html
     text = html.conditions_text(cmp.conditions, cmp.properties.grip_axis_from_butt_m)
     return text.replace(f"; {cmp.conditions.method} method", "").replace(f"{cmp.conditions.method} method", "")
 
@@ -77,9 +80,6 @@ def page_html(cmp) -> str:
     """The comparison page: summary table, centreline plots, difference maps, notes."""
     import matplotlib.pyplot as plt
 
-    from impact.views import html
-    from impact.views.timedomain_plots import plot_centreline_methods, plot_difference_map
-
     rows = []
     for r in cmp.summary():
         u = r["unit"]
@@ -103,8 +103,6 @@ def page_html(cmp) -> str:
         figs.append(html.figure(fig, caption=f"{label} along the centreline by both methods"))
     sections.append(("Along the centreline", "".join(figs)))
     if cmp.histories:
-        from impact.points import LOCATIONS
-        from impact.views.timedomain_plots import plot_force_history, plot_mode_amplitudes
         figs = []
         for loc, h in zip(LOCATIONS, cmp.histories):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -120,7 +118,6 @@ def page_html(cmp) -> str:
         sections.append(("Force pulses and frame vibration at the centre, top and throat", "".join(figs)))
     cl = cmp.clamped
     if cl:
-        from impact.views.timedomain_plots import plot_clamped_check
         figs = []
         for q, what in (("contact_time", "contact time"), ("peak_force", "peak force")):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -153,8 +150,6 @@ def page_html(cmp) -> str:
 
 def write_outputs(cmp, directory) -> list[Path]:
     """Write index.html, comparison.csv and summary.csv into ``directory`` (all or none)."""
-    from impact.views import html
-    from modalid.outputs import OutputSet
 
     d = Path(directory)
     text = page_html(cmp)

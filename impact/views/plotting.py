@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from impact.analysis.maps import values_on_grid
 
 # display labels of the mapped quantities
 LABELS = {
@@ -140,7 +141,6 @@ def draw_racket_outline(props, ax=None, color="0.2", lw=2.0):
 
 def clamped_mask(fmap):
     """(nx, ny) bool: grid nodes whose prediction has e_r clamped to 0 (``cor_clamped``)."""
-    from impact.analysis.maps import values_on_grid
     p = fmap.prediction
     if p is None or not hasattr(p, "has_flag"):
         return np.zeros(fmap.grid.inside.shape, bool)

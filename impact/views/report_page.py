@@ -10,6 +10,7 @@ from impact.views import html
 from impact.views.plotting import CM, plot_rebound_centreline, plot_rebound_scatter
 from modalid.io.table import write_table
 from modalid.outputs import OutputSet
+from impact.views.face_links import SCRIPT, STYLE, face_svg, linked_table
 
 FILES = ("rebound_report.csv", "scatter.png", "centreline.png", "index.html")
 
@@ -40,7 +41,6 @@ def figures(rep):
 
 def tests_html(rep, rows) -> str:
     """The table of tests, each row linked to its point on a drawing of the face (and back)."""
-    from impact.views.face_links import SCRIPT, STYLE, face_svg, linked_table
 
     t = rep.tests
     d = rep.difference("approximate")

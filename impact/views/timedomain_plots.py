@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from impact.timedomain.quantities import QUANTITIES, quantity
-from impact.views.plotting import axes, finish
-from modalid.outputs import FAST_PNG
+from impact.views.plotting import axes, draw_racket_outline, finish
+from modalid.outputs import FAST_PNG, OutputSet
+from impact.analysis.histories import DEFAULT_AFTER_S, HISTORY_COLUMNS, impact_histories, mode_table
 
 CM = 100.0
 STYLE = {"approximate": dict(color="tab:blue", ls="--", label="approximate (Kawazoe)"),
@@ -84,8 +85,6 @@ def difference_scale(d, cmap="RdBu_r"):
 def plot_difference_map(comparison, symbol, ax=None, title=None, cmap="RdBu_r"):
     """Time domain minus approximate of a quantity over the face (grid points), with the racket outline."""
     import matplotlib.pyplot as plt
-
-    from impact.views.plotting import draw_racket_outline
 
     ax = _axes(ax, figsize=(5.0, 6.0))
     label, unit, scale = _meta(symbol)
@@ -226,7 +225,6 @@ def plot_mode_amplitudes_on_face(modes, mode=0, properties=None, axs=None):
     """Velocity amplitude of one mode at the face points, drawn on the face: approximate and
     integrated side by side on one symmetric colour scale (the seed's Fig. 5 over the head)."""
     import matplotlib.pyplot as plt
-    from impact.views.plotting import draw_racket_outline
     if axs is None:
         _, axs = plt.subplots(1, 2, figsize=(7.0, 4.5))
     xy = modes["point_xy_m"]
@@ -281,9 +279,6 @@ def write_histories(racket, points, conditions, directory, after_s=None, outs=No
     by default the histories are their own set.
     """
     import pandas as pd
-
-    from impact.analysis.histories import DEFAULT_AFTER_S, HISTORY_COLUMNS, impact_histories, mode_table
-    from modalid.outputs import OutputSet
 
     hs = impact_histories(racket, points, conditions, after_s=DEFAULT_AFTER_S if after_s is None else after_s)
     d = Path(directory)

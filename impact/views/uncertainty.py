@@ -25,6 +25,10 @@ import numpy as np
 from impact.analysis.uncertainty import DEFAULT_CONFIDENCE, has_replicas, predict_replicas
 from modalid.errors import InputError
 from modalid.data.replicas import check_confidence, percentile_interval
+from impact.analysis.compare import COMPARED, LOCATIONS, location_points
+from impact.analysis.maps import DEFAULT_REFINE, DEFAULT_STEP_M, _subdivide, bilinear, ellipse_cell_areas, grid_for, reaches, sweet_area_m2, values_on_grid
+from impact.analysis.report import rest_conditions
+from impact.views.plotting import CM
 
 
 # --------------------------------------------------------------------------- maps
@@ -76,7 +80,6 @@ class MapUncertainty:
 
 def map_uncertainty(fmap, model, conditions, confidence=DEFAULT_CONFIDENCE) -> MapUncertainty:
     """Replicas of ``fmap`` (an :class:`impact.analysis.maps.FaceMap`) at its own threshold."""
-    from impact.analysis.maps import reaches, sweet_area_m2, values_on_grid
 
     c = check_confidence(confidence)
     g = fmap.grid
@@ -109,7 +112,6 @@ def _replica_areas(grid, q, threshold, sense):
     """
     import math
 
-    from impact.analysis.maps import DEFAULT_REFINE, _subdivide, bilinear, ellipse_cell_areas, reaches, values_on_grid
     xs, ys = _subdivide(grid.x_m, DEFAULT_REFINE), _subdivide(grid.y_m, DEFAULT_REFINE)
     w = ellipse_cell_areas(xs, ys, grid.center_x_m, grid.semi_axis_long_m, grid.semi_axis_cross_m)
     jj, ii = np.nonzero(w > 0)
@@ -127,7 +129,6 @@ def draw_uncertain_area(ax, fmap, mu: MapUncertainty) -> None:
     import matplotlib.patches as mpatches
     from matplotlib.patches import Patch
 
-    from impact.views.plotting import CM
     g = fmap.grid
     Y, X = np.meshgrid(g.y_m, g.x_m, indexing="xy")
     ellipse = mpatches.Ellipse((0.0, CM * g.center_x_m), 2 * CM * g.semi_axis_cross_m, 2 * CM * g.semi_axis_long_m,
@@ -159,8 +160,6 @@ def compare_uncertainty(comp, confidence=DEFAULT_CONFIDENCE, step_m=None) -> tup
     joint sample); it exceeds its uncertainty when its percentile interval
     excludes 0.  A racket without replicas is held at its nominal values.
     """
-    from impact.analysis.compare import COMPARED, LOCATIONS, location_points
-    from impact.analysis.maps import DEFAULT_STEP_M, grid_for, sweet_area_m2, values_on_grid
 
     c = check_confidence(confidence)
     with_reps = [n for n in comp.names if has_replicas(comp.models[n])]
@@ -238,7 +237,6 @@ class ReportUncertainty:
 
 def report_uncertainty(rep, confidence=DEFAULT_CONFIDENCE, method="approximate") -> ReportUncertainty:
     """Percentile intervals of the predicted e of an :class:`impact.analysis.report.ReboundReport` (one method)."""
-    from impact.analysis.report import rest_conditions
 
     c = check_confidence(confidence)
     model, t = rep.model, rep.tests
@@ -274,7 +272,6 @@ def _predicted(rep, method):
 
 def draw_report_intervals(figs, rep, ru: ReportUncertainty, method="approximate") -> None:
     """Error bars on the report's scatter plot and bands on its centreline plot."""
-    from impact.views.plotting import CM
     ax = figs["scatter.png"].axes[0]
     p = _predicted(rep, method)
     ax.errorbar(rep.measured, p, yerr=np.vstack([p - ru.lo, ru.hi - p]), fmt="none", ecolor="C0", elinewidth=1,

@@ -66,9 +66,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
-from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M
+from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M, shape_field
 from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
+from impact.shape_error import field_sigma
 
 N_RIGID = 3
 #: left-out modes summed in the truncation estimate (:func:`truncation_error`)
@@ -129,7 +130,6 @@ def extrapolated(modal, xy_m) -> np.ndarray:
     """True where a point (n, 2) [m] lies outside the model points' convex hull by more than
     :data:`HULL_TOLERANCE_M`, or farther than :data:`EXTRAPOLATION_WARNING_M` from every
     model point: its shapes are extrapolated (:meth:`impact.shapes.ShapeField.extrapolated`)."""
-    from impact.shapes import shape_field
     return shape_field(modal).extrapolated(xy_m)
 
 
@@ -142,7 +142,6 @@ def shapes_at_points(modal, props, xy_m, *, warn=True) -> np.ndarray:
     (:func:`extrapolated`) gives a PhysicsWarning: extrapolated shapes can be far off
     (docs/whatif.rst measures it).
     """
-    from impact.shapes import shape_field
 
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
     field = shape_field(modal)
@@ -219,7 +218,6 @@ def modify(modal, props, masses, *, warn=True) -> Modification:
     loading = (phi_m ** 2 * mk[:, None]).sum(axis=0)
     u = psi @ vec                                                            # new shapes at the masses
     trunc = truncation_error(modal.natural_frequency_hz, phi_m, mk, u, omega_new)
-    from impact.shape_error import field_sigma
     sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
     shape = shape_frequency_error(mk, u, vec[N_RIGID:], sigma)
     return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape)
