@@ -91,6 +91,25 @@ def _unique_names(models):
     return names
 
 
+def with_reference(models, reference=0):
+    """The rackets loaded, their unique names and the reference's index.
+
+    ``reference``: an index into ``models``, or a racket of its own (put first).
+    """
+    models = list(models)
+    if not models:
+        raise InputError("needs at least one racket", place="rackets")
+    if isinstance(reference, int):
+        if not 0 <= reference < len(models):
+            raise InputError(f"reference index {reference} out of range", place="reference")
+        ref_index = reference
+    else:
+        models = [reference] + models
+        ref_index = 0
+    models = [load_racket(m) for m in models]
+    return models, _unique_names(models), ref_index
+
+
 def compare_rackets(models, reference=0, conditions=None, step_m=None, n_centreline=CENTRELINE_POINTS,
                     progress=None) -> Comparison:
     """Compare rackets with a reference racket.
@@ -114,19 +133,8 @@ def compare_rackets(models, reference=0, conditions=None, step_m=None, n_centrel
     Comparison
     """
 
-    models = list(models)
-    if not models:
-        raise InputError("needs at least one racket", place="rackets")
-    if isinstance(reference, int):
-        if not 0 <= reference < len(models):
-            raise InputError(f"reference index {reference} out of range", place="reference")
-        ref_index = reference
-    else:
-        models = [reference] + models
-        ref_index = 0
-    models = [load_racket(m) for m in models]
+    models, names, ref_index = with_reference(models, reference)
     conditions = Conditions() if conditions is None else conditions
-    names = _unique_names(models)
     by_name = dict(zip(names, models))
     ref_name = names[ref_index]
 

@@ -25,12 +25,11 @@ import numpy as np
 
 from modalid.errors import InputError
 from impact.defaults import DEFAULT_EXPLORE_STEP_M, MAX_SPEEDS  # noqa: F401  (re-exported)
-from impact.analysis.compare import LOCATIONS, _unique_names, location_points
+from impact.analysis.compare import LOCATIONS, location_points, with_reference
 from impact.analysis.maps import grid_for, predict_points, values_on_grid
 from impact.analysis.sweetspots import centreline_points, sweet_spots
 from impact.analysis.uncertainty import has_replicas, predict_replicas
 from impact.chain import predict
-from impact.racket import load_racket
 from impact.restitution import initial_energy
 
 
@@ -246,19 +245,9 @@ def explore_data(models, conditions, ball_speeds_m_per_s=None, reference=0, step
     """
     import dataclasses
 
-    models = [load_racket(m) for m in models]
-    if not models:
-        raise InputError("needs at least one racket", place="rackets")
-    if isinstance(reference, int):
-        if not 0 <= reference < len(models):
-            raise InputError(f"reference index {reference} out of range", place="reference")
-        ref_index = reference
-    else:
-        models = [load_racket(reference)] + models
-        ref_index = 0
+    models, names, ref_index = with_reference(models, reference)
     speeds = check_speeds([conditions.ball_speed_m_per_s] if ball_speeds_m_per_s is None else ball_speeds_m_per_s)
     conds = tuple(dataclasses.replace(conditions, ball_speed_m_per_s=v) for v in speeds)
-    names = _unique_names(models)
     rackets = []
     for k, (name, model) in enumerate(zip(names, models)):
         grid = grid_for(model.properties, step_m)
