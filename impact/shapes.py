@@ -438,9 +438,9 @@ def flag_extrapolated(pred, model, *, warn=True):
     if not far.any():
         return pred
     if warn:
-        warnings.warn(f"{int(far.sum())} impact point(s) lie farther than {EXTRAPOLATION_M * 1e3:.0f} mm from every "
-                      f"measured point of /modal (the farthest {d.max() * 1e3:.0f} mm): their mode shapes are "
-                      f"extrapolated (flag {FLAG}); measure face or frame points there", PhysicsWarning,
-                      stacklevel=3)
+        # one message a racket (numbers in the predictions' flags, not in the words): said once per command
+        warnings.warn(f"{model.name}: impact points farther than {EXTRAPOLATION_M * 1e3:.0f} mm from every measured "
+                      f"point of /modal: their mode shapes are extrapolated (flag {FLAG} in the predictions); "
+                      f"measure face or frame points there", PhysicsWarning, stacklevel=3)
     flags = tuple(f + (FLAG,) if b else f for f, b in zip(pred.flags, far.tolist()))
     return dataclasses.replace(pred, flags=flags)

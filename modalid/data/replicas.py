@@ -58,12 +58,17 @@ def percentile_interval(values, confidence: float = 0.95, axis: int = 0):
     import warnings
 
     c = check_confidence(confidence)
-    v = np.asarray(values, dtype=float)
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)        # an all-NaN column gives NaN on purpose
-        lo = np.nanquantile(v, 0.5 * (1 - c), axis=axis)
-        hi = np.nanquantile(v, 0.5 * (1 + c), axis=axis)
-    return lo, hi
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, 0)
+    q = [0.5 * (1 - c), 0.5 * (1 + c)]
+    nan = np.isnan(v).any(axis=0)
+    out = np.empty((2,) + v.shape[1:])
+    if not nan.all():                      # the columns without a NaN replica: one vectorised quantile
+        out[:, ~nan] = np.quantile(v[:, ~nan], q, axis=0)
+    if nan.any():                          # the others one by one (numpy's nanquantile loops over them)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)        # an all-NaN column gives NaN on purpose
+            out[:, nan] = np.nanquantile(v[:, nan], q, axis=0)
+    return out[0], out[1]
 
 
 def check_confidence(confidence) -> float:
