@@ -53,7 +53,8 @@ def timing(n_full: int) -> None:
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
     from modalid.stringbed.bootstrap import bootstrap_stringbed
-    from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
+    from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
+    from modalid.stringbed.fit import identify_stringbed
 
     d = SAMPLE / "is10"
     rec, pts = read_hammer_test(d / "hammer_test.uff", d / "points.csv", progress=False)
@@ -99,7 +100,8 @@ def coverage(trials: int, hits: int, replicas: int) -> None:
     from modalid.data.replicas import percentile_interval
     from modalid.stringbed.bootstrap import bootstrap_stringbed
     from modalid.stringbed.core import synthesize_cor_tests
-    from modalid.stringbed.fit import CorTests, identify_stringbed
+    from modalid.data.stringbed_tests import CorTests
+    from modalid.stringbed.fit import identify_stringbed
 
     cond = Conditions(racket_speed_m_per_s=0.0, ball_speed_m_per_s=25.0)
     e_true = predict(racket(TRUTH, SB_TRUTH), XY, cond)["rebound_power"]

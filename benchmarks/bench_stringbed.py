@@ -42,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 from modalid.physics.laws import DAMPINGS, LAWS  # noqa: E402
 from modalid.stringbed.dynamic import SIGMA_START, fit_dynamic_law  # noqa: E402
 from modalid.stringbed.dynamic_problem import Family, starts, step_sizes, Problem  # noqa: E402
-from modalid.stringbed.fit import read_cor_tests, read_static_tests  # noqa: E402
+from modalid.io.stringbed_tests import read_cor_tests, read_static_tests# noqa: E402
 
 M_B = 0.057
 FAMILY = ("exponential", "hunt_crossley_force")
@@ -139,7 +139,7 @@ def campaign(n, repeat):
         probe = ("import resource, sys, time; t = time.perf_counter(); {body}; "
                  "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
         fit = probe.format(body="import warnings; warnings.simplefilter('ignore'); "
-                                "from modalid.stringbed.fit import identify_stringbed, read_cor_tests; "
+                                "from modalid.stringbed.fit import identify_stringbed; from modalid.io.stringbed_tests import read_cor_tests; "
                                 f"identify_stringbed(read_cor_tests({str(path)!r}))")
         load = probe.format(body=f"import numpy; numpy.loadtxt({str(path)!r}, delimiter=',', skiprows=1)")
         rows = []

@@ -38,7 +38,8 @@ SPEEDS_M_PER_S = np.linspace(16.0, 35.0, 12)
 
 def stringbed(contact: rt.BallContact, law_source: str = "auto"):
     """The racket model's string bed fitted to the law's noise-free clamped and static tests."""
-    from modalid.stringbed.fit import CorTests, StaticTests, identify_stringbed
+    from modalid.data.stringbed_tests import CorTests, StaticTests
+    from modalid.stringbed.fit import identify_stringbed
     r = rt.clamped_tests(contact, SPEEDS_M_PER_S, dt_s=gen.CLAMPED_DT_S)
     n = SPEEDS_M_PER_S.size
     cor = CorTests(path="truth", line=np.arange(2, n + 2), inbound_speed_m_per_s=SPEEDS_M_PER_S,

@@ -99,7 +99,8 @@ def run(args):
     from pathlib import Path
 
     from modalid.pipeline.build import stringbed_model
-    from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
+    from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
+    from modalid.stringbed.fit import identify_stringbed
     cor = read_cor_tests(args.cor)
     static = read_static_tests(args.static) if args.static else None
     fit = identify_stringbed(cor, static, ball_mass_kg=args.ball_mass_kg, law=args.law or "exponential",

@@ -373,7 +373,8 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     from modalid.data import FrfSet
     from modalid.identify.pipeline import DEFAULT_MAX_ORDER, identify
     from modalid.model.properties import read_properties
-    from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
+    from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
+    from modalid.stringbed.fit import identify_stringbed
 
     say = echo or (lambda s: None)
     bar = True if progress is None else bool(progress)    # the stages' bars hide themselves off a terminal

@@ -11,7 +11,7 @@ time domain's dynamic law when the fit gives one) is kept per replica in a
 :class:`modalid.data.replicas.StringBedReplicas`.
 
 The refit is any function ``fit(cor, static) -> StringBed`` of test arrays
-(:class:`modalid.stringbed.fit.CorTests`, :class:`modalid.stringbed.fit.StaticTests`);
+(:class:`modalid.data.stringbed_tests.CorTests`, :class:`modalid.data.stringbed_tests.StaticTests`);
 :func:`stringbed_refit` makes the one of :func:`modalid.stringbed.fit.identify_stringbed`
 with the nominal settings, so a new law (or the dynamic law of the time domain)
 is resampled the same way as soon as its fit returns it in the StringBed.
@@ -95,14 +95,14 @@ def stringbed_refit(settings, nominal=None, dynamic: str = "refit") -> Callable:
 
 
 def _take_cor(cor, idx):
-    from modalid.stringbed.fit import CorTests
+    from modalid.data.stringbed_tests import CorTests
     return CorTests(path=cor.path, line=cor.line[idx], inbound_speed_m_per_s=cor.inbound_speed_m_per_s[idx],
                     rebound_speed_m_per_s=cor.rebound_speed_m_per_s[idx], contact_time_s=cor.contact_time_s[idx],
                     peak_force_n=cor.peak_force_n[idx])
 
 
 def _take_static(static, idx):
-    from modalid.stringbed.fit import StaticTests
+    from modalid.data.stringbed_tests import StaticTests
     return StaticTests(path=static.path, line=static.line[idx], force_n=static.force_n[idx],
                        deflection_m=static.deflection_m[idx], specimen=tuple(static.specimen[i] for i in idx))
 

@@ -134,7 +134,7 @@ def test_intervals_of_e_hold_the_truth_on_synthetic_campaigns():
     from modalid.identify.bootstrap import bootstrap_modes, local_fit
     from modalid.stringbed.bootstrap import bootstrap_stringbed
     from modalid.stringbed.core import synthesize_cor_tests
-    from modalid.stringbed.fit import CorTests
+    from modalid.data.stringbed_tests import CorTests
 
     cond = Conditions(racket_speed_m_per_s=0.0, ball_speed_m_per_s=25.0)
     truth = predict(racket(TRUTH, SB_TRUTH), XY, cond)["rebound_power"]

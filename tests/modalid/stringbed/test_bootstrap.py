@@ -10,7 +10,8 @@ from modalid.errors import FitError
 from modalid.data.replicas import StringBedReplicas, fitted_numbers, with_numbers
 from modalid.stringbed.bootstrap import bootstrap_stringbed, format_stringbed_replicas
 from modalid.stringbed.core import synthesize_cor_tests, synthesize_static_tests
-from modalid.stringbed.fit import CorTests, StaticTests, identify_stringbed
+from modalid.data.stringbed_tests import CorTests, StaticTests
+from modalid.stringbed.fit import identify_stringbed
 
 from tests.support.bootstrap_truth import SB_TRUTH
 

@@ -11,9 +11,9 @@ from modalid.physics.contact import contact_stiffness
 from modalid.physics.contact import contact_stiffness_root
 from modalid.physics.contact import contact_time_of_law as contact_time
 from modalid.physics.laws import LAWS
-from modalid.stringbed.fit import (compare_laws, cor_quantities, default_stringbed, fit_e_bg, fit_law_combined,
-                               fit_law_contact_times, fit_law_static, flag_outliers, outlier_threshold,
-                               studentized_residuals, synthesize_cor_tests, synthesize_static_tests)
+from modalid.stringbed.fit import (compare_laws, cor_quantities, default_stringbed, fit_e_bg, fit_law_combined, fit_law_contact_times, fit_law_static,
+                                   flag_outliers, outlier_threshold, studentized_residuals, synthesize_cor_tests,
+                                   synthesize_static_tests)
 
 # float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
 pytestmark = pytest.mark.numerics

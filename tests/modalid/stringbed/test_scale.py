@@ -14,7 +14,7 @@ from modalid.io.table import read_table
 from modalid.physics.clamped import integrate_clamped
 from modalid.stringbed import dynamic
 from modalid.stringbed.dynamic import fit_dynamic_law
-from modalid.stringbed.fit import read_cor_tests
+from modalid.io.stringbed_tests import read_cor_tests
 
 pytestmark = pytest.mark.numerics
 

@@ -11,8 +11,8 @@ from modalid.io.table import write_table
 from modalid.inputs import sha256_of
 from modalid.model.file import read_model
 from modalid.physics.contact import contact_time_of_law as contact_time
-from modalid.stringbed.fit import (identify_stringbed, read_cor_tests, read_static_tests,
-                               synthesize_cor_tests, synthesize_static_tests)
+from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
+from modalid.stringbed.fit import identify_stringbed, synthesize_cor_tests, synthesize_static_tests
 from tests.support.paths import DATA
 
 # float results through BLAS/LAPACK: .ci/run runs them again under a second OpenBLAS core type
