@@ -16,7 +16,9 @@ SIGHUP become an exception, so that the open output sets remove their
 temporary files (exit status 128 + the signal); what killed runs left behind
 is removed when a command starts (:func:`modalid.outputs.clean_up_after_killed_runs`).
 An option given twice is refused unless it adds up (``action="append"`` or
-``"extend"``): argparse would keep only the last.
+``"extend"``): argparse would keep only the last.  A refusal that names a
+settings field (``fit.edge_margin``, :mod:`modalid.settings`) names its flag
+(``option --edge-margin``).
 """
 from __future__ import annotations
 
@@ -186,7 +188,8 @@ def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], a
     except ToolkitError as exc:
         if debug:
             raise
-        print(f"{prog}: error: {_with_file(exc, locals().get('args')).message}", file=sys.stderr)
+        from modalid.settings import as_option     # a settings field ("fit.edge_margin") named as its flag
+        print(f"{prog}: error: {_with_file(as_option(exc), locals().get('args')).message}", file=sys.stderr)
         return 2
     except BrokenPipeError:      # the reader went away (``modalid inspect X | head``): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)

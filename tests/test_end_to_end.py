@@ -121,13 +121,13 @@ def _copy(tmp_path):
 
 @pytest.mark.parametrize("edit, message", [
     (lambda t: t.replace('records = "hammer_test.uff"', 'records = "missing.uff"'),
-     "field 'frf.records': names 'missing.uff', which does not exist"),
+     "[frf] records: names 'missing.uff', which does not exist"),
     (lambda t: t.replace("band_hz = [150.0, 700.0]", "band_hz = [700.0, 150.0]"),
-     "field 'fit.band_hz': needs 0 <= FMIN < FMAX"),
+     "[fit] band_hz: needs 0 <= FMIN < FMAX"),
     (lambda t: t.replace('estimator = "H1"', 'estimator = "H3"'),
-     "field 'frf.estimator': must be one of H1, H2, Hv"),
+     "[frf] estimator: must be one of H1, H2, Hv"),
     (lambda t: t + "\n[extra]\nx = 1\n", "field 'extra': unknown field"),
-    (lambda t: t.replace("[fit]", "[fit]\nbandhz = 3"), "field 'fit.bandhz': unknown field"),
+    (lambda t: t.replace("[fit]", "[fit]\nbandhz = 3"), "[fit] bandhz: unknown field"),
     (lambda t: t.replace("name =", "name = = "), "not valid TOML"),
 ])
 def test_cli_refuses_a_bad_campaign_toml(tmp_path, capsys, edit, message):

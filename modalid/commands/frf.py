@@ -9,20 +9,19 @@ resamples them (docs/uncertainty.rst).
 
 Prints, per point, how many hits it had and how many were used, and every
 rejected hit with its reason (all of them are kept in the FRF set's hit log).
+Every option but the files is a field of ``campaign.toml``'s ``[frf]``
+(:class:`modalid.settings.FrfSettings`).
 """
 from __future__ import annotations
+
+from modalid.settings import FrfSettings, add_settings_arguments, as_option
 
 
 def configure(p):
     p.add_argument("test", metavar="TEST.uff|TEST.csv", help="time records (UFF 58/58b or the CSV layout) or UFF FRFs")
     p.add_argument("--points", metavar="POINTS.csv", help="points table point,x_m,y_m,region (else UFF nodes)")
-    p.add_argument("--estimator", choices=("H1", "H2", "Hv"), default="H1")
-    p.add_argument("--force-window-s", type=float, metavar="W", help="force window length after the onset [s]")
-    p.add_argument("--exp-window-s", type=float, metavar="TAU", help="exponential window time constant [s]")
+    add_settings_arguments(p, FrfSettings)          # every field of campaign.toml's [frf] (modalid.settings.frf)
     p.add_argument("--plots", metavar="DIR", help="write magnitude/phase/coherence plots here")
-    p.add_argument("--no-hit-spectra", action="store_true",
-                   help="do not keep the per-hit spectra (a smaller file; 'modalid fit --bootstrap' then uses "
-                        "the covariance of the fit instead of resampling the hits)")
     p.add_argument("-o", "--output", required=True, metavar="FRF.h5")
 
 
@@ -34,6 +33,7 @@ def run(args):
     from modalid.frf.hits import summary_lines
     from modalid.outputs import OutputSet
 
+    settings = FrfSettings.from_args(args)
     records, points = read_hammer_test(args.test, args.points)
     if args.points is None and points is not None and all(r == "face" for r in points.point_region):
         import warnings
@@ -48,8 +48,11 @@ def run(args):
         for line in records.skipped:
             print(f"skipped: {line}")
         hits = records.hits
-        result = frf_set_from_hits(hits, points, estimator=args.estimator, force_window_s=args.force_window_s,
-                                   exp_window_s=args.exp_window_s, keep_spectra=not args.no_hit_spectra)
+        from modalid.errors import ToolkitError
+        try:
+            result = frf_set_from_hits(hits, points, **settings.keywords())
+        except ToolkitError as exc:
+            raise as_option(exc) from None
         frf_set = result.frf_set
         print("\n".join(summary_lines(frf_set.hits)))
         tau = frf_set.exponential_window_tau_s

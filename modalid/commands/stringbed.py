@@ -16,6 +16,8 @@ from the covariance of its fit unless ``--bootstrap-timedomain-law`` refits it o
 """
 from __future__ import annotations
 
+from modalid.settings import BootstrapSettings, StringBedSettings, add_settings_arguments, as_option
+
 
 def configure(p):
     p.add_argument("cor", nargs="?", metavar="COR.csv",
@@ -24,28 +26,9 @@ def configure(p):
                    help="write the documented default string bed instead of fitting tests")
     p.add_argument("--static", metavar="STATIC.csv",
                    help="static tests: force_n,deflection_m,specimen (ball | ball_on_strings)")
-    p.add_argument("--ball-mass-kg", type=float, default=0.057, metavar="M", help="ball mass [kg] (default 0.057)")
-    p.add_argument("--law", choices=("exponential", "power"), default=None,
-                   help="restoring-force law (default exponential)")
-    p.add_argument("--e-bg-model", choices=("constant", "linear"), default=None,
-                   help="e_BG against speed (default constant)")
-    p.add_argument("--law-source", choices=("auto", "dynamic", "static", "combined"), default=None,
-                   help="which fit of the law to store (default auto: combined when both kinds of test are given)")
-    p.add_argument("--exclude-outliers", action="store_true", help="refit once without the flagged tests")
-    p.add_argument("--timedomain-elastic", choices=("auto", "exponential", "power"), default=None,
-                   help="restoring force of the time domain's dynamic law (default auto: chosen by BIC)")
-    p.add_argument("--timedomain-damping", choices=("auto", "hunt_crossley", "kelvin_voigt", "power", "hunt_crossley_rate",
-                                                    "hunt_crossley_force"), default=None,
-                   help="hysteresis term of the time domain's dynamic law (default auto: chosen by BIC)")
-    p.add_argument("--no-timedomain-law", action="store_true",
-                   help="do not fit the time domain's dynamic law (the time domain then runs on the law above)")
-    p.add_argument("--bootstrap", type=int, metavar="N", default=None,
-                   help="also refit N resamples of the tests and store the replicas in /stringbed/replicas "
-                        "(docs/uncertainty.rst)")
-    p.add_argument("--bootstrap-seed", type=int, metavar="S", default=0, help="seed of the resampling (default 0)")
-    p.add_argument("--bootstrap-timedomain-law", action="store_true",
-                   help="refit the time domain's dynamic law on every resample too (seconds a replica; by "
-                        "default its replicas are drawn from the covariance of its fit)")
+    add_settings_arguments(p, StringBedSettings)    # every field of campaign.toml's [stringbed]
+    add_settings_arguments(p, BootstrapSettings, only=("replicas", "seed", "timedomain_law"),
+                           title="bootstrap (confidence intervals, docs/uncertainty.rst)")
     p.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
     p.add_argument("--name", help="model name (default: the COR file's stem, or 'default')")
     p.add_argument("-o", "--output", required=True, metavar="SB.h5")
@@ -53,38 +36,33 @@ def configure(p):
 
 def _refuse_default_mix(args):
     from modalid.errors import InputError
-    given = [opt for opt, val in (("COR.csv", args.cor), ("--static", args.static), ("--law", args.law),
-                                  ("--e-bg-model", args.e_bg_model), ("--law-source", args.law_source),
-                                  ("--exclude-outliers", args.exclude_outliers), ("--plots", args.plots),
-                                  ("--timedomain-elastic", args.timedomain_elastic),
-                                  ("--timedomain-damping", args.timedomain_damping),
-                                  ("--no-timedomain-law", args.no_timedomain_law),
-                                  ("--bootstrap", args.bootstrap)) if val]
+    given = [opt for opt, val in (("COR.csv", args.cor), ("--static", args.static), ("--plots", args.plots))
+             if val]
+    given += [s.flag for t in (StringBedSettings, BootstrapSettings) for s in t.specs()
+              if s.key != "ball_mass_kg" and getattr(args, s.dest, None) is not None]
     if given:
         raise InputError(f"--default writes the documented default and takes no {', '.join(given)}",
                          place="arguments")
 
 
 def run(args):
-    import math
-
     from modalid import __version__
     from modalid.data import Ball, Provenance, RacketModel
-    from modalid.errors import InputError
+    from modalid.errors import InputError, ToolkitError
     from modalid.model.file import write_model
     from modalid.outputs import OutputSet
 
-    if not (math.isfinite(args.ball_mass_kg) and args.ball_mass_kg > 0):
-        raise InputError(f"must be a positive mass in kg, got {args.ball_mass_kg:g}", place="--ball-mass-kg")
-    from modalid.ranges import check
-    check("ball_mass_kg", args.ball_mass_kg, place="option --ball-mass-kg")     # 57: grams given as kg
-    ball = Ball(mass_kg=args.ball_mass_kg)
+    if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
+        raise InputError(f"needs at least 2 replicas, got {args.bootstrap}", place="option --bootstrap")
+    settings = StringBedSettings.from_args(args)
+    boot_settings = BootstrapSettings.from_args(args)
+    ball = Ball(mass_kg=settings.ball_mass_kg)
     if args.default:
         _refuse_default_mix(args)
         from modalid.stringbed.default import default_stringbed
-        sb = default_stringbed(args.ball_mass_kg)
+        sb = default_stringbed(settings.ball_mass_kg)
         model = RacketModel(name=args.name or "default", stringbed=sb, ball=ball,
-                            provenance=Provenance(settings={"default": True, "ball_mass_kg": args.ball_mass_kg},
+                            provenance=Provenance(settings={"default": True, "ball_mass_kg": settings.ball_mass_kg},
                                                   package_version=__version__))
         write_model(args.output, model)
         print(f"default string bed: e_BG = {sb.e_bg_intercept:.2f} (constant), exponential law alpha_n = "
@@ -101,24 +79,26 @@ def run(args):
     from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests, stringbed_model
     cor = read_cor_tests(args.cor)
     static = read_static_tests(args.static) if args.static else None
-    fit = identify_stringbed(cor, static, ball_mass_kg=args.ball_mass_kg, law=args.law or "exponential",
-                             e_bg_model=args.e_bg_model or "constant", law_source=args.law_source or "auto",
-                             exclude_outliers=args.exclude_outliers, timedomain_law=not args.no_timedomain_law,
-                             timedomain_elastic=args.timedomain_elastic or "auto",
-                             timedomain_damping=args.timedomain_damping or "auto")
+    try:
+        fit = identify_stringbed(cor, static, **settings.keywords())
+    except ToolkitError as exc:
+        raise as_option(exc) from None
     model = stringbed_model(fit, args.name or Path(args.cor).stem, args.cor, args.static)
     boot = None
-    if args.bootstrap is not None:
+    if boot_settings:
         from modalid.stringbed.bootstrap import bootstrap_stringbed
-        boot = bootstrap_stringbed(fit.stringbed, cor, static, n_replicas=args.bootstrap, seed=args.bootstrap_seed,
-                                   settings=fit.settings,
-                                   dynamic="refit" if args.bootstrap_timedomain_law else "covariance")
+        try:
+            boot = bootstrap_stringbed(fit.stringbed, cor, static, n_replicas=boot_settings.replicas,
+                                       seed=boot_settings.seed, settings=fit.settings,
+                                       dynamic=boot_settings.timedomain_law)
+        except ToolkitError as exc:
+            raise as_option(exc) from None
         import dataclasses
-        settings = {**model.provenance.settings,
-                    "bootstrap": {"n_replicas": boot.replicas.n_replicas, "seed": boot.replicas.seed,
-                                  "strata": boot.strata}}
+        prov = {**model.provenance.settings,
+                "bootstrap": {**boot_settings.to_dict(), "n_replicas": boot.replicas.n_replicas,
+                              "strata": boot.strata}}
         model = model.replace(stringbed_replicas=boot.replicas,
-                              provenance=dataclasses.replace(model.provenance, settings=settings))
+                              provenance=dataclasses.replace(model.provenance, settings=prov))
     plots = []
     with OutputSet() as outs:
         write_model(outs.add(args.output), model)

@@ -145,7 +145,7 @@ def frf_set_from_hits(hits: Sequence[Hit], points, *, estimator: str = "H1", for
                 at all, an incomplete FRF matrix, a point without coordinates.
     """
     if estimator not in ESTIMATORS:
-        raise InputError(f"must be one of {', '.join(ESTIMATORS)}, got {estimator!r}", place="option --estimator")
+        raise InputError(f"must be one of {', '.join(ESTIMATORS)}, got {estimator!r}", place="frf.estimator")
     hits = list(hits)
     if not hits:
         raise InputError("no hits")

@@ -80,16 +80,16 @@ def validate_window_settings(force_window_s, exp_window_s, record_s: float, puls
     """Refuse window lengths that cannot work for these records."""
     if force_window_s is not None:
         if not np.isfinite(force_window_s) or force_window_s <= 0:
-            raise InputError(f"must be positive, got {force_window_s}", place="option --force-window-s")
+            raise InputError(f"must be positive, got {force_window_s}", place="frf.force_window_s")
         if force_window_s < pulse_s:
             raise InputError(f"{force_window_s:g} s is shorter than the force pulse ({pulse_s:.3g} s)",
-                             place="option --force-window-s")
+                             place="frf.force_window_s")
         if force_window_s > record_s:
             raise InputError(f"{force_window_s:g} s is longer than the record ({record_s:.3g} s)",
-                             place="option --force-window-s")
+                             place="frf.force_window_s")
     if exp_window_s is not None:
         if not np.isfinite(exp_window_s) or exp_window_s <= 0:
-            raise InputError(f"must be positive, got {exp_window_s}", place="option --exp-window-s")
+            raise InputError(f"must be positive, got {exp_window_s}", place="frf.exp_window_s")
         if exp_window_s < pulse_s:
             raise InputError(f"{exp_window_s:g} s is shorter than the force pulse ({pulse_s:.3g} s): the window "
-                             f"would erase the response", place="option --exp-window-s")
+                             f"would erase the response", place="frf.exp_window_s")

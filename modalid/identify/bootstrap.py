@@ -168,7 +168,7 @@ def local_fit(frf_set, band_hz, poles, driving_points=None, lower: bool = True, 
     H = _accelerance(f, frf_set.frf[lines][None], frf_set.frf_kind)
     ref = refine_poles_batch(f, H, poles, "accelerance", lower=lower, upper=upper)
     if not ref.converged[0]:
-        raise FitError("the local refinement of the poles did not converge", place="option --bootstrap")
+        raise FitError("the local refinement of the poles did not converge", place="bootstrap.replicas")
     lam = remove_window_damping(ref.poles[0], frf_set.exponential_window_tau_s)
     fn, z = modal_from_poles(lam)
     modes = real_shapes(ref.residues[0], lam, frf_set.output_point_id, frf_set.input_point_id,
@@ -204,7 +204,7 @@ class ModalBootstrap:
     fixed_points: tuple = ()
 
 
-def bootstrap_modes(ident, n_replicas: int, *, seed: int = 0, refit: str = "local", small_sample: bool = True,
+def bootstrap_modes(ident, n_replicas, *, seed: int = 0, refit: str = "local", small_sample: bool = True,
                     identify_fn: Callable | None = None, progress=None) -> ModalBootstrap:
     """Replicas of the modes of an identification, by resampling its hits.
 
@@ -212,18 +212,22 @@ def bootstrap_modes(ident, n_replicas: int, *, seed: int = 0, refit: str = "loca
     ----------
     ident : modalid.identify.pipeline.Identification or FitSpec
         The nominal fit (its FRF set, band, selected poles and settings).
-    n_replicas : int
+    n_replicas : int or BootstrapSettings
         N, at least 2 (40 gives the 95 % interval's ends to a few per cent of its
-        width; 200 and more for the tails).
+        width; 200 and more for the tails); or the :class:`modalid.settings.BootstrapSettings`
+        (its replicas, seed and refit, instead of the keywords).
     seed : int
         Seed of the resampling (the same seed gives the same replicas).
     refit : "local" or "full"
         Refine the selected poles (fast, default) or rerun the whole
-        identification on every replica (needs ``identify_fn``).
+        identification on every replica, with the nominal fit's settings
+        (``ident.fit_settings``; the FRF set it resamples is already the
+        sign-flipped one).
     small_sample : bool
         The sqrt(n / (n - 1)) correction of the resampled deviations.
     identify_fn : callable FrfSet -> Identification, optional
-        The identification with the nominal settings (``refit="full"``).
+        The identification to rerun (``refit="full"``) when ``ident`` carries no
+        settings (a :class:`FitSpec`).
     progress : bool or None
         tqdm progress bar (None: on a terminal only).
 
@@ -239,12 +243,18 @@ def bootstrap_modes(ident, n_replicas: int, *, seed: int = 0, refit: str = "loca
     """
     from tqdm import tqdm
 
+    from modalid.settings import BootstrapSettings
+    if isinstance(n_replicas, BootstrapSettings):
+        n_replicas, seed, refit = n_replicas.replicas, n_replicas.seed, n_replicas.refit
+    if refit == "full" and identify_fn is None and getattr(ident, "fit_settings", None) is not None:
+        identify_fn = _rerun(ident.fit_settings)
     if isinstance(n_replicas, bool) or not isinstance(n_replicas, (int, np.integer)) or n_replicas < 2:
-        raise FitError(f"needs at least 2 replicas, got {n_replicas!r}", place="option --bootstrap")
+        raise FitError(f"needs at least 2 replicas, got {n_replicas!r}", place="bootstrap.replicas")
     if refit not in REFITS:
-        raise FitError(f"must be one of {', '.join(REFITS)}, got {refit!r}", place="option --bootstrap-refit")
+        raise FitError(f"must be one of {', '.join(REFITS)}, got {refit!r}", place="bootstrap.refit")
     if refit == "full" and identify_fn is None:
-        raise FitError("a full refit needs the identification to rerun", place="option --bootstrap-refit")
+        raise FitError("a full refit needs the identification to rerun (an Identification with its settings, or "
+                       "identify_fn)", place="bootstrap.refit")
     seed = replica_seed(seed)
     rng = np.random.default_rng(seed)
     spec = FitSpec.of(ident)
@@ -298,7 +308,7 @@ def bootstrap_modes(ident, n_replicas: int, *, seed: int = 0, refit: str = "loca
         if not okc[0].all():
             bad = ", ".join(f"{f0[k]:.2f}" for k in np.flatnonzero(~okc[0]))
             raise FitError(f"the local refit of the measured FRFs loses the mode(s) at {bad} Hz (a pole without "
-                           f"damping or outside the band); use --bootstrap-refit full", place="option --bootstrap")
+                           f"damping or outside the band); use --bootstrap-refit full", place="bootstrap.replicas")
         fc, zc, pc = fc[0], zc[0], pc[0]
         extras = {**nominal.extras, "plscf_natural_frequency_hz": (f0, "Hz"),
                   "plscf_damping_ratio": (nominal.damping_ratio, "1")}
@@ -377,3 +387,13 @@ def format_replicas(modal, boot: ModalBootstrap, confidence: float = 0.95) -> st
     if boot.fixed_points:
         lines.append(f"held fixed (one accepted hit, no scatter to resample): point(s) {', '.join(boot.fixed_points)}")
     return "\n".join(lines)
+
+
+def _rerun(settings) -> Callable:
+    """The identification of a replica's FRF set with the nominal settings (the set is already sign-flipped)."""
+    from modalid.identify.pipeline import identify
+    again = settings.replace(flip_response_sign=False)
+
+    def fn(frf_set):
+        return identify(frf_set, again, progress=False)
+    return fn

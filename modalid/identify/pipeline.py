@@ -52,10 +52,8 @@ from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
 from modalid.identify.stabilization import AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual, stabilize
 from modalid.identify.synth import kind_factor, modal_from_poles
-from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
-
-DEFAULT_MAX_ORDER = 100
-DEFAULT_EDGE_MARGIN = 0.15
+from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads  # noqa: F401
+from modalid.settings.fit import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER, FitSettings  # noqa: F401
 REFINE_SPREAD = 0.05      # refine a pole when its cluster's damping ratios spread by more (IQR / median)
 
 
@@ -67,7 +65,9 @@ class Identification:
     ----------
     frf_set : FrfSet                   the input
     band_hz : (float, float)
-    settings : dict                    method, max_order, tolerances, rule, ...
+    settings : dict                    :meth:`FitSettings.to_dict` and what the fit found (fit_band_hz,
+                                       driving_points, rejected, ...): the provenance
+    fit_settings : FitSettings         the settings of the fit
     pole_set : PoleSet                 poles of every order
     diagram : Diagram                  stabilisation diagram
     selection : Selection              selected clusters / poles
@@ -106,6 +106,7 @@ class Identification:
     out_of_band_identified_poles: Any = None
     measured_direction: str = "none"
     extras: Mapping = field(default_factory=dict)
+    fit_settings: FitSettings | None = None
 
     @property
     def n_modes(self) -> int:
@@ -223,50 +224,78 @@ def as_accelerance(frequency_hz, frf, kind):
     return H * (kind_factor(w, "accelerance") / kind_factor(w, kind))[:, None, None]
 
 
-def identify(frf_set: FrfSet, band_hz, max_order: int = DEFAULT_MAX_ORDER, method: str = "plscf",
-             modes="auto", tolerances: Tolerances = Tolerances(), rule: AutoRule = AutoRule(),
-             driving_points=None, lower_residual: bool = True, upper_residual: bool = True,
-             progress=None, edge_margin: float = DEFAULT_EDGE_MARGIN,
-             blas_threads_n: int | None = DEFAULT_BLAS_THREADS, refine: bool = True) -> Identification:
+def identify(frf_set: FrfSet, settings: FitSettings | Any = None, *, progress=None, **keywords) -> Identification:
     """Identify the modes of an FRF set in a band.
 
     Parameters
     ----------
     frf_set : FrfSet
-    band_hz : (float, float)           band [Hz]: the modes reported
-    max_order : int                    highest model order (pole pairs), default 100
-    method : str                       "plscf" (default) or "lsce"
-    modes : "auto" or sequence of float  automatic selection, or approximate frequencies [Hz]
-    tolerances : Tolerances            stability tolerances
-    rule : AutoRule                    automatic-selection rule
-    driving_points : sequence of str, optional  points to scale the shapes with
-    lower_residual, upper_residual : bool       residual terms of the LSFD
+    settings : FitSettings             every setting of the fit (:mod:`modalid.settings.fit`): the band [Hz]
+                                       whose modes are reported, the model order, the pole estimator, the
+                                       modes (automatic or approximate frequencies), the stability tolerances,
+                                       the selection rule, the driving points, the edge margin, the refinement,
+                                       the sign flip, the LSFD residuals, the BLAS threads
     progress : bool or None            progress bar (None: on a terminal only)
-    edge_margin : float                widening of the fitted band beyond each edge, relative (default 0.15;
-                                       0: fit the band only)
-    blas_threads_n : int or None       BLAS threads while fitting (default 1; None: the libraries' default)
-    refine : bool                      with ``modes="auto"``, refine by nonlinear least squares on the FRFs
-                                       (:mod:`modalid.identify.refine`) the poles the diagram leaves unsettled
-                                       (damping ratios of the cluster's orders spread by more than 5 %,
-                                       interquartile range over median) whose half-power band spans at least
-                                       two lines; not with a manual subset of the modes (its fit misses the
-                                       others)
+    **keywords                         instead of ``settings``: the band as the second argument and the
+                                       fields as keywords (``identify(s, (150, 700), max_order=40)``;
+                                       the former keywords ``driving_points`` and ``blas_threads_n`` are
+                                       accepted)
 
     Returns
     -------
-    Identification
+    Identification  (``settings`` holds :meth:`FitSettings.to_dict` and what the fit found; ``fit_settings``
+                    the settings object)
+
+    Notes
+    -----
+    With ``settings.refine`` and ``modes="auto"``, the poles the diagram leaves unsettled (damping ratios of
+    the cluster's orders spread by more than 5 %, interquartile range over median) whose half-power band spans
+    at least two lines are refined by nonlinear least squares on the FRFs (:mod:`modalid.identify.refine`);
+    not with a manual subset of the modes (its fit misses the others).  With ``settings.flip_response_sign``
+    every FRF (and every per-hit response spectrum) is multiplied by -1 first; the identification's
+    ``frf_set`` is the flipped set.
     """
-    with blas_threads(blas_threads_n):
-        return _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driving_points,
-                         lower_residual, upper_residual, progress, edge_margin, blas_threads_n, refine)
+    settings = fit_settings(settings, **keywords)
+    with blas_threads(settings.threads):
+        return _identify(flip_response(frf_set) if settings.flip_response_sign else frf_set, settings, progress)
 
 
-def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driving_points, lower_residual,
-              upper_residual, progress, edge_margin, threads, refine) -> Identification:
+def fit_settings(settings=None, **keywords) -> FitSettings:
+    """``settings`` itself, or the :class:`FitSettings` of a band and keywords (the former call of :func:`identify`)."""
+    if isinstance(settings, FitSettings):
+        if keywords:
+            raise TypeError(f"identify() takes either FitSettings or keywords, not both ({', '.join(keywords)})")
+        return settings
+    if "driving_points" in keywords:
+        keywords["driving_point"] = keywords.pop("driving_points")
+    if "blas_threads_n" in keywords:
+        keywords["blas_threads"] = keywords.pop("blas_threads_n") or 0
+    band = keywords.pop("band_hz", settings)
+    if band is None:
+        raise TypeError("identify() needs FitSettings (or the band)")
+    if keywords.get("modes") is not None and not isinstance(keywords["modes"], str):
+        keywords["modes"] = tuple(keywords["modes"])
+    if keywords.get("driving_point") is not None:
+        keywords["driving_point"] = tuple(keywords["driving_point"])
+    return FitSettings(band_hz=tuple(band), **keywords)
+
+
+def flip_response(frf_set: FrfSet) -> FrfSet:
+    """The FRF set with every FRF, and every per-hit response spectrum the bootstrap resamples, times -1
+    (the hammer and the accelerometer taken along opposite directions)."""
+    spectra = frf_set.spectra
+    if spectra is not None:
+        spectra = dataclasses.replace(spectra, response=-spectra.response)
+    return dataclasses.replace(frf_set, frf=-frf_set.frf, spectra=spectra)
+
+
+def _identify(frf_set, settings: FitSettings, progress) -> Identification:
+    band_hz, max_order, method, modes = settings.band_hz, settings.max_order, settings.method, settings.modes
+    tolerances, rule, driving_points = settings.tolerances, settings.rule, settings.driving_point
+    lower_residual, upper_residual = settings.lower_residual, settings.upper_residual
+    edge_margin, refine = settings.edge_margin, settings.refine
     band = (float(band_hz[0]), float(band_hz[1]))
     band_lines(frf_set.frequency_hz, band)                      # refuses an empty or too narrow band
-    if not (np.isfinite(edge_margin) and 0 <= edge_margin < 1):
-        raise FitError(f"must lie in [0, 1), got {edge_margin:g}", place="option --edge-margin")
     wide = fit_band(band, frf_set.frequency_hz, edge_margin)
     idx = band_lines(frf_set.frequency_hz, wide)
     f = frf_set.frequency_hz[idx]
@@ -276,8 +305,6 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
     ps = estimate_poles(method, f, Hw, wide, max_order=max_order, progress=progress)
     diagram = stabilize(ps, tolerances, f, Hw, "accelerance")
     if isinstance(modes, str):
-        if modes != "auto":
-            raise FitError(f"modes must be 'auto' or frequencies, got {modes!r}", place="option --modes")
         sel = select_auto(diagram, rule)
     else:
         sel = select_manual(diagram, list(modes), rule)
@@ -299,13 +326,13 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
             if not inside.any():
                 raise FitError(f"no stable pole inside the band {band[0]:g}..{band[1]:g} Hz passes the data check "
                                f"(step 7: {rejected[0][1]} at {rejected[0][0]:.2f} Hz, ...); lower --min-contribution "
-                               f"/ --min-gain or widen --band-hz", place="option --band-hz")
+                               f"/ --min-gain or widen --band-hz", place="fit.band_hz")
             fit = lsfd(f, Hw, lam_id, "accelerance", lower=lower_residual, upper=upper_residual)
         ev = Evidence(*(np.asarray(a)[inside] for a in (ev.contribution, ev.fit_gain, ev.mpc, ev.coherence,
                                                          ev.keep)), tuple(np.asarray(ev.reason, dtype=object)[inside]))
     if not inside.any():
         raise FitError(f"no stable mode inside the band {band[0]:g}..{band[1]:g} Hz (only outside it: "
-                       f"{', '.join(f'{x:.1f}' for x in fk)} Hz)", place="option --band-hz")
+                       f"{', '.join(f'{x:.1f}' for x in fk)} Hz)", place="fit.band_hz")
     df = float(np.median(np.diff(f))) if f.size > 1 else 0.0
     if refine and sel.mode == "auto":           # every mode in the fit
         fz = modal_from_poles(lam_id)
@@ -335,24 +362,13 @@ def _identify(frf_set, band_hz, max_order, method, modes, tolerances, rule, driv
                              driving_points=driving_points, residue_stderr=fit.residue_stderr)
     m = lam.size
     mp = mpc(fit.residues.reshape(-1, m))
-    settings = dict(method=method, max_order=int(max_order), band_hz=list(band), fit_band_hz=list(wide),
-                    edge_margin=float(edge_margin),
-                    modes="auto" if isinstance(modes, str) else [float(x) for x in modes],
-                    tol_frequency=tolerances.frequency, tol_damping=tolerances.damping,
-                    tol_vector=tolerances.vector, max_damping=rule.max_damping,
-                    cluster_distance=rule.cluster_distance, min_orders=rule.min_orders,
-                    keep_fraction=rule.keep_fraction, min_mpc=rule.min_mpc,
-                    min_contribution=rule.min_contribution, min_gain=rule.min_gain,
-                    min_coherence=rule.min_coherence, lower_residual=bool(lower_residual),
-                    upper_residual=bool(upper_residual),
-                    exponential_window_tau_s=frf_set.exponential_window_tau_s,
-                    driving_points=list(modes_real.driving_points), frf_kind=frf_set.frf_kind,
-                    blas_threads=threads, refine=bool(refine), rejected=[f"{x:.3f} Hz: {r}" for x, r in rejected],
-                    measured_direction=_direction(frf_set))
-    return Identification(frf_set, band, settings, ps, diagram, sel, lam_id, lam, fn, zeta, fit, modes_real, mp,
+    found = dict(settings.to_dict(), fit_band_hz=list(wide), exponential_window_tau_s=frf_set.exponential_window_tau_s,
+                 driving_points=list(modes_real.driving_points), frf_kind=frf_set.frf_kind,
+                 rejected=[f"{x:.3f} Hz: {r}" for x, r in rejected], measured_direction=_direction(frf_set))
+    return Identification(frf_set, band, found, ps, diagram, sel, lam_id, lam, fn, zeta, fit, modes_real, mp,
                           evidence=ev, cut_by_edge=cut_by_edge(lam_id, band, df), out_of_band_poles=out_of_band,
                           out_of_band_identified_poles=oob_windowed,
-                          rejected=tuple(rejected), measured_direction=_direction(frf_set))
+                          rejected=tuple(rejected), measured_direction=_direction(frf_set), fit_settings=settings)
 
 
 def _damping_spread(diagram: Diagram, c) -> float:

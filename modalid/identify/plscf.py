@@ -77,7 +77,7 @@ def plscf_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> Pole
     dt = 1.0 / (L * df)
     if 2 * nf < P * 1.05:
         raise FitError(f"band holds {nf} lines, too few for model order {max_order} "
-                       f"(need more than {P // 2})", place="option --max-order")
+                       f"(need more than {P // 2})", place="fit.max_order")
 
     lags = np.arange(-p_max, p_max + 1)             # lag m = s - r, index m + p_max
     Hk = np.moveaxis(H, 0, -1)                      # (n_o, n_i, nf)

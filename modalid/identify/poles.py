@@ -103,7 +103,7 @@ def lsce_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> PoleS
     q_max = 2 * int(max_order)
     n_rows = n_t - q_max - 1
     if n_rows < 2 * q_max:
-        raise FitError(f"band holds {nf} lines, too few for LSCE order {max_order}", place="option --max-order")
+        raise FitError(f"band holds {nf} lines, too few for LSCE order {max_order}", place="fit.max_order")
     # C[a, b] = sum_o sum_{t < n_rows} h(t + a) h(t + b); first row by FFT correlation
     nfft = 1 << int(math.ceil(math.log2(n_t + q_max + 1)))
     Fh = np.fft.rfft(h, n=nfft, axis=-1)
@@ -148,5 +148,5 @@ def estimate_poles(method, frequency_hz, frf, band_hz, max_order=50, progress=No
     try:
         fn = ESTIMATORS[method]
     except KeyError:
-        raise FitError(f"unknown method {method!r}; known: {', '.join(ESTIMATORS)}", place="option --method") from None
+        raise FitError(f"unknown method {method!r}; known: {', '.join(ESTIMATORS)}", place="fit.method") from None
     return fn(frequency_hz, frf, band_hz, max_order=max_order, progress=progress)

@@ -59,11 +59,11 @@ def band_lines(frequency_hz, band_hz):
     f = np.asarray(frequency_hz, dtype=float)
     fmin, fmax = map(float, band_hz)
     if not (0 <= fmin < fmax):
-        raise FitError(f"band {fmin:g}..{fmax:g} Hz is empty or negative", place="option --band-hz")
+        raise FitError(f"band {fmin:g}..{fmax:g} Hz is empty or negative", place="fit.band_hz")
     idx = np.flatnonzero((f >= fmin - 1e-9 * fmax) & (f <= fmax + 1e-9 * fmax) & (f > 0))
     if idx.size < 8:
         raise FitError(f"band {fmin:g}..{fmax:g} Hz holds {idx.size} frequency lines (need at least 8; "
-                       f"data span {f[0]:g}..{f[-1]:g} Hz)", place="option --band-hz")
+                       f"data span {f[0]:g}..{f[-1]:g} Hz)", place="fit.band_hz")
     return idx
 
 
@@ -107,7 +107,7 @@ def _row_scaled(frf):
 
 def _degrees(max_order, n_inputs):
     if max_order < 1:
-        raise FitError(f"maximum order must be at least 1, got {max_order}", place="option --max-order")
+        raise FitError(f"maximum order must be at least 1, got {max_order}", place="fit.max_order")
     p_max = int(math.ceil(2 * max_order / n_inputs))
     step = 2 if n_inputs == 1 else 1
     degrees = np.arange(step, p_max + 1, step)

@@ -113,7 +113,7 @@ def lsfd(frequency_hz, frf, poles, kind, lower=True, upper=True) -> ResidueFit:
     """
     f = np.asarray(frequency_hz, dtype=float)
     if np.any(f <= 0):
-        raise FitError("LSFD needs frequency lines above 0 Hz", place="option --band-hz")
+        raise FitError("LSFD needs frequency lines above 0 Hz", place="fit.band_hz")
     w = 2 * np.pi * f
     lam = np.asarray(poles, dtype=complex).ravel()
     H = np.asarray(frf, dtype=complex)
@@ -123,7 +123,7 @@ def lsfd(frequency_hz, frf, poles, kind, lower=True, upper=True) -> ResidueFit:
     n_par = B.shape[1]
     if 2 * nf <= n_par:
         raise FitError(f"{nf} frequency lines cannot fit {m} modes and the residual terms",
-                       place="option --band-hz")
+                       place="fit.band_hz")
     Ab = np.vstack([B.real, B.imag])
     scale = np.linalg.norm(Ab, axis=0)
     scale[scale == 0] = 1.0

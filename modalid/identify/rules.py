@@ -1,4 +1,7 @@
-"""The settings and results of the stabilisation and selection stages (frozen dataclasses).
+"""The results of the stabilisation and selection stages (frozen dataclasses).
+
+Their settings, :class:`~modalid.settings.fit.Tolerances` and :class:`~modalid.settings.fit.AutoRule`,
+are declared with the fit settings (:mod:`modalid.settings.fit`) and re-exported here.
 
 See :mod:`modalid.identify.stabilization` for the rule the settings belong to.
 """
@@ -9,65 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from modalid.errors import FitError
-
-STATUS = ("o", "f", "d", "v", "s")
-
-
-@dataclass(frozen=True)
-class Tolerances:
-    """Stability tolerances (relative frequency, relative damping, 1 - MAC of the vector)."""
-
-    frequency: float = 0.01
-    damping: float = 0.05
-    vector: float = 0.02
-
-    def __post_init__(self):
-        for n in ("frequency", "damping", "vector"):
-            v = float(getattr(self, n))
-            if not (0 < v < 1):
-                raise FitError(f"tolerance must lie in (0, 1), got {v}", place=f"option --tol-{n}")
-            object.__setattr__(self, n, v)
-
-
-@dataclass(frozen=True)
-class AutoRule:
-    """Parameters of the automatic selection rule (see the module docstring)."""
-
-    max_damping: float = 0.2
-    cluster_distance: float = 0.02
-    min_orders: int = 6
-    keep_fraction: float = 0.1
-    window: float = 0.05
-    levels: tuple = ("s", "v")
-    min_mpc: float = 0.6
-    min_contribution: float = 0.05
-    min_gain: float = 3.0
-    min_coherence: float = 0.5
-
-    def __post_init__(self):
-        checks = {   # field: (low, high, inclusive low, option)
-            "max_damping": (0.0, 1.0, False, "--max-damping"),
-            "cluster_distance": (0.0, 1.0, False, "--cluster-distance"),
-            "keep_fraction": (0.0, 1.0, False, "--keep-fraction"),
-            "window": (0.0, 1.0, False, "window"),
-            "min_mpc": (0.0, 1.0, True, "--min-mpc"),
-            "min_contribution": (0.0, 1.0, True, "--min-contribution"),
-            "min_coherence": (0.0, 1.0, True, "--min-coherence"),
-        }
-        for name, (lo, hi, incl, opt) in checks.items():
-            v = float(getattr(self, name))
-            ok = (lo <= v if incl else lo < v) and v <= hi
-            if not ok:
-                raise FitError(f"must lie in {'[' if incl else '('}{lo:g}, {hi:g}], got {v:g}", place=f"option {opt}")
-            object.__setattr__(self, name, v)
-        g = float(self.min_gain)
-        if not (np.isfinite(g) and g >= 1.0):
-            raise FitError(f"must be a number >= 1, got {g:g}", place="option --min-gain")
-        object.__setattr__(self, "min_gain", g)
-        if int(self.min_orders) != self.min_orders or self.min_orders < 1:
-            raise FitError(f"must be a whole number >= 1, got {self.min_orders}", place="option --min-orders")
-        object.__setattr__(self, "min_orders", int(self.min_orders))
+from modalid.settings.fit import AutoRule, Tolerances  # noqa: F401  (declared with the fit settings)
+from modalid.settings.names import STATUS  # noqa: F401
 
 
 @dataclass(frozen=True, eq=False)

@@ -131,7 +131,7 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         bad = [p for p in driving if p not in outs or p not in ins]
         if bad:
             raise FitError(f"point {bad[0]!r} is not both an output and an input, so it is no driving point",
-                           place="option --driving-point")
+                           place="fit.driving_point")
     if driving:
         points = outs + [p for p in ins if p not in outs]
     else:

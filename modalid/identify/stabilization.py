@@ -168,18 +168,18 @@ def select_auto(diagram: Diagram, rule: AutoRule = AutoRule()) -> Selection:
     cl = clusters(diagram, rule)
     if not cl:
         raise FitError("no pole is stable in frequency, damping and vector; raise --max-order, widen the "
-                       "tolerances or check the band", place="option --modes")
+                       "tolerances or check the band", place="fit.modes")
     sizes = np.array([c.size for c in cl])
     need = max(rule.min_orders, rule.keep_fraction * sizes.max())
     long_enough = [c for c in cl if c.size >= need]
     if not long_enough:
         raise FitError(f"no cluster of stable poles spans {need:g} orders; raise --max-order or lower "
-                       f"--min-orders / --keep-fraction", place="option --modes")
+                       f"--min-orders / --keep-fraction", place="fit.modes")
     kept = [c for c in long_enough if cluster_mpc(diagram, c) >= rule.min_mpc]
     if not kept:
         best = max(cluster_mpc(diagram, c) for c in long_enough)
         raise FitError(f"no cluster of stable poles has a median MPC of {rule.min_mpc:g} (the best has "
-                       f"{best:.3f}); lower --min-mpc or check the FRFs", place="option --min-mpc")
+                       f"{best:.3f}); lower --min-mpc or check the FRFs", place="fit.min_mpc")
     idx = np.array([_representative(diagram, c) for c in kept])
     return Selection(idx, tuple(kept), np.array([c.size for c in kept]), tuple(cl), "auto")
 
@@ -192,14 +192,14 @@ def select_manual(diagram: Diagram, approx_hz, rule: AutoRule = AutoRule()) -> S
     for F in approx_hz:
         F = float(F)
         if not cl:
-            raise FitError(f"no stable pole within {rule.window:.0%} of {F:g} Hz", place="option --modes")
+            raise FitError(f"no stable pole within {rule.window:.0%} of {F:g} Hz", place="fit.modes")
         j = int(np.argmin(np.abs(med - F)))
         if abs(med[j] - F) > rule.window * F:
             raise FitError(f"no stable pole within {rule.window:.0%} of {F:g} Hz (nearest cluster at "
-                           f"{med[j]:.2f} Hz)", place="option --modes")
+                           f"{med[j]:.2f} Hz)", place="fit.modes")
         if j in chosen:
             raise FitError(f"{F:g} Hz names the same mode ({med[j]:.2f} Hz) as another frequency",
-                           place="option --modes")
+                           place="fit.modes")
         chosen.append(j)
     order = sorted(chosen, key=lambda j: med[j])
     kept = [cl[j] for j in order]

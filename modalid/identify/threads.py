@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import contextlib
 
-DEFAULT_BLAS_THREADS = 1
+from modalid.settings.fit import DEFAULT_BLAS_THREADS  # noqa: F401  (the fit setting's default)
 
 
 @contextlib.contextmanager

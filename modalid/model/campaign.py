@@ -19,11 +19,15 @@ naming them and the settings of each stage::
     max_order = 40                     # optional (default: that of modalid fit)
     method = "plscf"                   # optional: plscf | lsce
     modes = "auto"                     # optional: "auto" or [205.0, 400.0, ...]
+    driving_point = ["21"]             # optional: every option of modalid fit, by its name
+    flip_response_sign = false
+    edge_margin = 0.15
+    min_mpc = 0.6
 
     [stringbed]
     cor_tests = "cor_tests.csv"
     static_tests = "static_tests.csv"  # optional
-    ball_mass_kg = 0.057               # optional
+    ball_mass_kg = 0.057               # optional: every option of modalid stringbed, by its name
     law = "exponential"                # optional: exponential | power
     e_bg_model = "constant"            # optional: constant | linear
 
@@ -34,6 +38,16 @@ naming them and the settings of each stage::
     refit = "local"                    # optional: local | full (modalid fit --bootstrap-refit)
     timedomain_law = "covariance"      # optional: covariance | refit (the dynamic law's replicas)
 
+Every section but the lab files is read by its settings type
+(:mod:`modalid.settings`: ``[frf]`` :class:`~modalid.settings.FrfSettings`,
+``[fit]`` :class:`~modalid.settings.FitSettings`, ``[stringbed]``
+:class:`~modalid.settings.StringBedSettings`, ``[bootstrap]``
+:class:`~modalid.settings.BootstrapSettings`): a key is the name of the
+stage command's option (``--edge-margin`` -> ``edge_margin``, ``--no-refine``
+-> ``refine = false``, ``--bootstrap-seed`` -> ``[bootstrap] seed``), so the
+campaign runs exactly what the commands run one by one.  A refusal names the
+field: ``campaign.toml: [fit] edge_margin: must lie in [0, 1), got 1.5``.
+
 Paths are relative to the folder.  :func:`run_campaign` runs the library
 stages -- hit checks and FRFs (:mod:`modalid.frf.estimate`), modal identification
 (:mod:`modalid.identify.pipeline`), the string bed (:mod:`modalid.stringbed.fit`) and the
@@ -43,7 +57,6 @@ SHA-256 and the settings of every stage.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -54,17 +67,12 @@ from modalid.errors import InputError, ToolkitError
 from modalid.inputs import input_file
 from modalid.model.properties import load_toml
 
-_TOP = {"name", "properties", "points", "rebound_tests", "frf", "fit", "stringbed", "bootstrap"}
-_SECTIONS = {
-    "frf": {"records", "estimator", "force_window_s", "exp_window_s"},
-    "fit": {"band_hz", "max_order", "method", "modes"},
-    "stringbed": {"cor_tests", "static_tests", "ball_mass_kg", "law", "e_bg_model", "law_source"},
-    "bootstrap": {"replicas", "seed", "refit", "timedomain_law"},
-}
-_CHOICES = {("frf", "estimator"): ("H1", "H2", "Hv"), ("fit", "method"): ("plscf", "lsce"),
-            ("stringbed", "law"): ("exponential", "power"), ("stringbed", "e_bg_model"): ("constant", "linear"),
-            ("stringbed", "law_source"): ("auto", "dynamic", "static", "combined"),
-            ("bootstrap", "refit"): ("local", "full"), ("bootstrap", "timedomain_law"): ("covariance", "refit")}
+from modalid.settings import (SECTIONS, BootstrapSettings, FitSettings, FrfSettings, StringBedSettings,
+                              as_field, field_place)
+
+_TOP = {"name", "properties", "points", "rebound_tests", *SECTIONS}
+#: the lab files each section names (the other keys are the section's settings)
+_FILES = {"frf": ("records",), "fit": (), "stringbed": ("cor_tests", "static_tests"), "bootstrap": ()}
 
 
 @dataclass(frozen=True)
@@ -76,10 +84,10 @@ class CampaignConfig:
     folder, file : Path                 the campaign folder and its campaign.toml
     name : str or None
     properties, points, records, cor_tests, static_tests, rebound_tests : Path or None
-    estimator : str; force_window_s, exp_window_s : float or None [s]
-    band_hz : (float, float) [Hz]; max_order : int; method : str; modes : "auto" or tuple of float [Hz]
-    ball_mass_kg : float [kg]; law, e_bg_model, law_source : str
-    bootstrap_replicas : int (0: no bootstrap); bootstrap_seed : int; bootstrap_refit, bootstrap_timedomain_law : str
+    frf : FrfSettings                   [frf]
+    fit : FitSettings                   [fit]
+    stringbed : StringBedSettings       [stringbed]
+    bootstrap : BootstrapSettings       [bootstrap]
     """
 
     folder: Path
@@ -88,45 +96,27 @@ class CampaignConfig:
     properties: Path
     points: Path | None
     records: Path
-    band_hz: tuple
     cor_tests: Path
+    fit: FitSettings
+    frf: FrfSettings = field(default_factory=FrfSettings)
+    stringbed: StringBedSettings = field(default_factory=StringBedSettings)
+    bootstrap: BootstrapSettings = field(default_factory=BootstrapSettings)
     static_tests: Path | None = None
     rebound_tests: Path | None = None
-    estimator: str = "H1"
-    force_window_s: float | None = None
-    exp_window_s: float | None = None
-    max_order: int | None = None
-    method: str = "plscf"
-    modes: Any = "auto"
-    ball_mass_kg: float = 0.057
-    law: str = "exponential"
-    e_bg_model: str = "constant"
-    law_source: str = "auto"
-    bootstrap_replicas: int = 0
-    bootstrap_seed: int = 0
-    bootstrap_refit: str = "local"
-    bootstrap_timedomain_law: str = "covariance"
+
+    @property
+    def band_hz(self) -> tuple:
+        return self.fit.band_hz
 
     def settings(self) -> dict:
-        """JSON-ready settings of every stage (for the provenance)."""
-        return {"campaign": {
-            "frf": {"estimator": self.estimator, "force_window_s": self.force_window_s,
-                    "exp_window_s": self.exp_window_s},
-            "fit": {"band_hz": list(self.band_hz), "max_order": self.max_order, "method": self.method,
-                    "modes": self.modes if isinstance(self.modes, str) else list(self.modes)},
-            "stringbed": {"ball_mass_kg": self.ball_mass_kg, "law": self.law, "e_bg_model": self.e_bg_model,
-                          "law_source": self.law_source},
-            "bootstrap": {"replicas": self.bootstrap_replicas, "seed": self.bootstrap_seed,
-                          "refit": self.bootstrap_refit, "timedomain_law": self.bootstrap_timedomain_law}}}
-
-
-def _ranged(file, key, value):
-    """``value`` checked against its physical range (docs/ranges.rst), named as the campaign.toml field."""
-    from modalid.ranges import check
-    return check(key.split(".")[-1], value, file=file, place=f"field '{key}'")
+        """JSON-ready settings of every stage (for the provenance): :meth:`Settings.to_dict` by section."""
+        return {"campaign": {name: getattr(self, name).to_dict() for name in SECTIONS}}
 
 
 def _refuse(file, key, problem):
+    if "." in key:
+        section, k = key.split(".", 1)
+        return InputError(problem, file=file, place=field_place(section, k))
     return InputError(problem, file=file, place=f"field '{key}'")
 
 
@@ -136,8 +126,9 @@ def read_campaign(folder) -> CampaignConfig:
     Raises
     ------
     InputError
-        One line naming campaign.toml and the field: not a folder, no campaign.toml,
-        bad TOML, an unknown or missing field, a wrong type, a file that does not exist.
+        One line naming campaign.toml and the field (``[fit] edge_margin``): not a folder,
+        no campaign.toml, bad TOML, an unknown or missing field, a wrong type or value,
+        a file that does not exist.
     """
     folder = Path(folder)
     if not folder.exists():
@@ -152,14 +143,15 @@ def read_campaign(folder) -> CampaignConfig:
         if k not in _TOP:
             raise _refuse(f, k, f"unknown field; known: {', '.join(sorted(_TOP))}")
     sec = {}
-    for s, allowed in _SECTIONS.items():
+    for s, settings_type in SECTIONS.items():
         v = data.get(s, {})
         if not isinstance(v, dict):
             raise _refuse(f, s, "must be a table ([" + s + "])")
-        for k in v:
-            if k not in allowed:
-                raise _refuse(f, f"{s}.{k}", f"unknown field; known in [{s}]: {', '.join(sorted(allowed))}")
-        sec[s] = v
+        try:
+            settings = settings_type.from_mapping(v, ignore=_FILES[s])
+        except ToolkitError as exc:
+            raise (as_field(exc, f) or exc.at(file=f)) from None
+        sec[s] = (v, settings)
 
     def path(key, value, required=True):
         if value is None:
@@ -177,71 +169,18 @@ def read_campaign(folder) -> CampaignConfig:
             raise _refuse(f, key, f"names {value!r}, which {exc.problem}") from None
         return p
 
-    def number(key, value, positive=True, integer=False):
-        if value is None:
-            return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
-            raise _refuse(f, key, f"must be {'an integer' if integer else 'a number'}, got {value!r}")
-        if not math.isfinite(value) or (positive and value <= 0):
-            raise _refuse(f, key, f"must be positive, got {value!r}")
-        return int(value) if integer else float(value)
-
-    def choice(s, k, default):
-        v = sec[s].get(k, default)
-        allowed = _CHOICES[(s, k)]
-        if v not in allowed:
-            raise _refuse(f, f"{s}.{k}", f"must be one of {', '.join(allowed)}, got {v!r}")
-        return v
-
     name = data.get("name")
     if name is not None and (not isinstance(name, str) or not name.strip()):
         raise _refuse(f, "name", "must be a non-empty string")
-    band = sec["fit"].get("band_hz")
-    if band is None:
-        raise _refuse(f, "fit.band_hz", "missing required field: the band to fit, e.g. [150.0, 700.0] (Hz)")
-    if (not isinstance(band, list) or len(band) != 2
-            or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in band)):
-        raise _refuse(f, "fit.band_hz", f"must be two numbers [FMIN, FMAX] in Hz, got {band!r}")
-    if not (0 <= band[0] < band[1]):
-        raise _refuse(f, "fit.band_hz", f"needs 0 <= FMIN < FMAX, got {band!r}")
-    modes = sec["fit"].get("modes", "auto")
-    if isinstance(modes, str):
-        if modes != "auto":
-            raise _refuse(f, "fit.modes", f"must be \"auto\" or a list of frequencies in Hz, got {modes!r}")
-    elif isinstance(modes, list) and modes and all(isinstance(m, (int, float)) and not isinstance(m, bool)
-                                                   and m > 0 for m in modes):
-        modes = tuple(float(m) for m in modes)
-    else:
-        raise _refuse(f, "fit.modes", f"must be \"auto\" or a list of positive frequencies in Hz, got {modes!r}")
-    boot = sec["bootstrap"]
-    n_boot = boot.get("replicas", 0)
-    if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 0 or n_boot == 1:
-        raise _refuse(f, "bootstrap.replicas", f"must be a whole number of replicas, 0 (none) or at least 2, "
-                                               f"got {n_boot!r}")
-    b_seed = boot.get("seed", 0)
-    if isinstance(b_seed, bool) or not isinstance(b_seed, int) or b_seed < 0:
-        raise _refuse(f, "bootstrap.seed", f"must be a non-negative integer, got {b_seed!r}")
     return CampaignConfig(
         folder=folder, file=f, name=name,
         properties=path("properties", data.get("properties")),
         points=path("points", data.get("points"), required=False),
         rebound_tests=path("rebound_tests", data.get("rebound_tests"), required=False),
-        records=path("frf.records", sec["frf"].get("records")),
-        estimator=choice("frf", "estimator", "H1"),
-        force_window_s=number("frf.force_window_s", sec["frf"].get("force_window_s")),
-        exp_window_s=number("frf.exp_window_s", sec["frf"].get("exp_window_s")),
-        band_hz=(float(band[0]), float(band[1])),
-        max_order=number("fit.max_order", sec["fit"].get("max_order"), integer=True),
-        method=choice("fit", "method", "plscf"), modes=modes,
-        cor_tests=path("stringbed.cor_tests", sec["stringbed"].get("cor_tests")),
-        static_tests=path("stringbed.static_tests", sec["stringbed"].get("static_tests"), required=False),
-        ball_mass_kg=_ranged(f, "stringbed.ball_mass_kg",
-                             number("stringbed.ball_mass_kg", sec["stringbed"].get("ball_mass_kg", 0.057))),
-        law=choice("stringbed", "law", "exponential"), e_bg_model=choice("stringbed", "e_bg_model", "constant"),
-        law_source=choice("stringbed", "law_source", "auto"),
-        bootstrap_replicas=int(n_boot), bootstrap_seed=int(b_seed),
-        bootstrap_refit=choice("bootstrap", "refit", "local"),
-        bootstrap_timedomain_law=choice("bootstrap", "timedomain_law", "covariance"))
+        records=path("frf.records", sec["frf"][0].get("records")),
+        cor_tests=path("stringbed.cor_tests", sec["stringbed"][0].get("cor_tests")),
+        static_tests=path("stringbed.static_tests", sec["stringbed"][0].get("static_tests"), required=False),
+        frf=sec["frf"][1], fit=sec["fit"][1], stringbed=sec["stringbed"][1], bootstrap=sec["bootstrap"][1])
 
 
 @dataclass(frozen=True, eq=False)
@@ -319,26 +258,13 @@ class CampaignResult:
         return lines
 
 
-# the command-line options of the stages and the campaign.toml fields that set them
-_OPTION_FIELDS = {
-    "option --force-window-s": "frf.force_window_s", "option --exp-window-s": "frf.exp_window_s",
-    "option --estimator": "frf.estimator", "option --band-hz": "fit.band_hz", "option --max-order": "fit.max_order",
-    "option --modes": "fit.modes", "option --method": "fit.method", "option --ball-mass-kg": "stringbed.ball_mass_kg",
-    "option --law": "stringbed.law", "option --e-bg-model": "stringbed.e_bg_model",
-}
-
-
 def _stage(exc: ToolkitError, file, config_file=None) -> ToolkitError:
     """Name the file a library refusal came from when it did not; a refused setting is
     named as its campaign.toml field (a campaign has no command-line options)."""
-    field = _OPTION_FIELDS.get(exc.place or "")
-    if field is not None and config_file is not None:
-        new = type(exc).__new__(type(exc))
-        new.problem = f"{exc.problem} (while reading {exc.file or file})"
-        new.file = str(config_file)
-        new.place = f"field '{field}'"
-        Exception.__init__(new, new.message)
-        return new
+    if config_file is not None:
+        named = as_field(exc, config_file, while_reading=file)
+        if named is not None:
+            return named
     return exc if exc.file else exc.at(file=file)
 
 
@@ -368,7 +294,7 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     from modalid.data import Ball, Provenance, RacketModel
     from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
     from modalid.frf.file import FrfSet
-    from modalid.identify.pipeline import DEFAULT_MAX_ORDER, identify
+    from modalid.identify.pipeline import identify
     from modalid.model.file import source
     from modalid.model.properties import read_properties
     from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
@@ -389,45 +315,33 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
         else:
             skipped = tuple(records.skipped)
             try:
-                frf = frf_set_from_hits(records.hits, points, estimator=cfg.estimator,
-                                        force_window_s=cfg.force_window_s, exp_window_s=cfg.exp_window_s,
-                                        progress=bar)
+                frf = frf_set_from_hits(records.hits, points, **cfg.frf.keywords(), progress=bar)
             except ToolkitError as exc:
                 raise _stage(exc, cfg.records, cfg.file) from None
             frf_set = frf.frf_set
-        say(f"[2/4] fit: {cfg.band_hz[0]:g}-{cfg.band_hz[1]:g} Hz")
+        say(f"[2/4] fit: {cfg.fit.band_hz[0]:g}-{cfg.fit.band_hz[1]:g} Hz")
         try:
-            ident = identify(frf_set, cfg.band_hz, max_order=cfg.max_order or DEFAULT_MAX_ORDER, method=cfg.method,
-                             modes=cfg.modes if isinstance(cfg.modes, str) else list(cfg.modes),
-                             progress=None if progress is None else bool(progress))
+            ident = identify(frf_set, cfg.fit, progress=None if progress is None else bool(progress))
         except ToolkitError as exc:
             raise _stage(exc, cfg.records, cfg.file) from None
         say(f"[3/4] stringbed: {cfg.cor_tests}" + (f" + {cfg.static_tests}" if cfg.static_tests else ""))
         cor = read_cor_tests(cfg.cor_tests)
         static = read_static_tests(cfg.static_tests) if cfg.static_tests else None
         try:
-            sb = identify_stringbed(cor, static, ball_mass_kg=cfg.ball_mass_kg, law=cfg.law,
-                                    e_bg_model=cfg.e_bg_model, law_source=cfg.law_source)
+            sb = identify_stringbed(cor, static, **cfg.stringbed.keywords())
         except ToolkitError as exc:
             raise _stage(exc, cfg.cor_tests, cfg.file) from None
-        n_boot = cfg.bootstrap_replicas if bootstrap is None else int(bootstrap)
+        boot = cfg.bootstrap if bootstrap is None else cfg.bootstrap.replace(replicas=int(bootstrap))
         mboot = sboot = None
-        if n_boot:
+        if boot:
             from modalid.identify.bootstrap import bootstrap_modes
             from modalid.stringbed.bootstrap import bootstrap_stringbed
-            say(f"[3b/4] bootstrap: {n_boot} replicas of the modes (resampled hits) and of the string bed "
+            say(f"[3b/4] bootstrap: {boot.replicas} replicas of the modes (resampled hits) and of the string bed "
                 f"(resampled tests)")
-            modes_arg = cfg.modes if isinstance(cfg.modes, str) else list(cfg.modes)
-
-            def again(s):
-                return identify(s, cfg.band_hz, max_order=cfg.max_order or DEFAULT_MAX_ORDER, method=cfg.method,
-                                modes=modes_arg, progress=False)
             try:
-                mboot = bootstrap_modes(ident, n_boot, seed=cfg.bootstrap_seed, refit=cfg.bootstrap_refit,
-                                        identify_fn=again, progress=progress)
-                sboot = bootstrap_stringbed(sb.stringbed, cor, static, n_replicas=n_boot, seed=cfg.bootstrap_seed,
-                                            settings=sb.settings, dynamic=cfg.bootstrap_timedomain_law,
-                                            progress=progress)
+                mboot = bootstrap_modes(ident, boot, progress=progress)
+                sboot = bootstrap_stringbed(sb.stringbed, cor, static, n_replicas=boot.replicas, seed=boot.seed,
+                                            settings=sb.settings, dynamic=boot.timedomain_law, progress=progress)
             except ToolkitError as exc:
                 raise _stage(exc, cfg.records, cfg.file) from None
         say(f"[4/4] build: {cfg.properties}")
@@ -440,10 +354,11 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     if cfg.static_tests:
         sources.append(source("static_tests", cfg.static_tests))
     settings = cfg.settings()
+    settings["campaign"]["bootstrap"] = boot.to_dict()        # with the --bootstrap override
     settings["fit"] = dict(ident.settings)
     settings["stringbed"] = dict(sb.settings)
-    if frf is not None:
-        settings["frf"] = {"estimator": frf_set.estimator, "force_window_s": frf.force_window_s,
+    if frf is not None:        # the windows used (a force window not given is chosen from the pulses)
+        settings["frf"] = {**cfg.frf.to_dict(), "estimator": frf_set.estimator, "force_window_s": frf.force_window_s,
                            "exp_window_s": frf_set.exponential_window_tau_s}
     log = frf_set.hits
     quality = {"hits_total": len(log.accepted), "hits_used": int(sum(bool(a) for a in log.accepted)),
@@ -455,7 +370,7 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     prov = Provenance(sources=tuple(sources), settings=settings, package_version=__version__, fit_quality=quality)
     model = RacketModel(name=cfg.name or props.name, properties=props,
                         modal=ident.modal_model() if mboot is None else mboot.modal,
-                        stringbed=sb.stringbed, ball=Ball(mass_kg=cfg.ball_mass_kg), provenance=prov,
+                        stringbed=sb.stringbed, ball=Ball(mass_kg=cfg.stringbed.ball_mass_kg), provenance=prov,
                         modal_replicas=None if mboot is None else mboot.replicas,
                         stringbed_replicas=None if sboot is None else sboot.replicas)
     return CampaignResult(config=cfg, model=model, frf=frf, frf_set=frf_set, identification=ident, stringbed=sb,

@@ -197,11 +197,11 @@ def bootstrap_stringbed(nominal, cor, static=None, fit: Callable | None = None, 
     from tqdm import tqdm
 
     if isinstance(n_replicas, bool) or not isinstance(n_replicas, (int, np.integer)) or n_replicas < 2:
-        raise InputError(f"needs at least 2 replicas, got {n_replicas!r}", place="option --bootstrap")
+        raise InputError(f"needs at least 2 replicas, got {n_replicas!r}", place="bootstrap.replicas")
     seed = replica_seed(seed)
     if dynamic not in DYNAMIC_MODES:
         raise InputError(f"must be one of {', '.join(DYNAMIC_MODES)}, got {dynamic!r}",
-                         place="option --bootstrap-timedomain-law")
+                         place="bootstrap.timedomain_law")
     if fit is None:
         fit = stringbed_refit(settings or {}, nominal, dynamic)
     names = tuple(fitted_numbers(nominal))
@@ -233,7 +233,7 @@ def bootstrap_stringbed(nominal, cor, static=None, fit: Callable | None = None, 
         values[r] = [nums.get(n, np.nan) for n in names]
     if failed.all():
         raise FitError(f"every one of the {R} refits failed (first reason: {next(iter(reasons))})",
-                       file=cor.path, place="option --bootstrap")
+                       file=cor.path, place="bootstrap.replicas")
     strata = {k: int(v[1].size) for k, v in groups.items()}
     info = {"strata": strata, "failed_reasons": reasons, "fit": dict(settings or {}),
             "small_sample_correction": bool(small_sample)}

@@ -481,7 +481,7 @@ def identify_stringbed(cor: CorTests, static: StaticTests | None = None, *, ball
     if law_source not in LAW_SOURCES:
         raise FitError(f"unknown law source {law_source!r}; known: {', '.join(LAW_SOURCES)}")
     if not (math.isfinite(ball_mass_kg) and ball_mass_kg > 0):
-        raise InputError(f"ball mass must be positive, got {ball_mass_kg}", place="--ball-mass-kg")
+        raise InputError(f"ball mass must be positive, got {ball_mass_kg}", place="stringbed.ball_mass_kg")
     m = float(ball_mass_kg)
     v, e = cor.inbound_speed_m_per_s, cor.e_bg
     n = len(cor)

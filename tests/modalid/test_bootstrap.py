@@ -20,8 +20,8 @@ from scipy import stats
 from modalid.errors import FitError
 from modalid.frf.estimate import convert_frf_set
 from modalid.frf.file import read_frf_set, write_frf_set
-from modalid.identify.bootstrap import (MATCH_DISTANCE, _match, bootstrap_modes, format_replicas, local_fit,
-                                        replica_frfs, resample_weights, strata)
+from modalid.identify.bootstrap import (MATCH_DISTANCE, FitSpec, _match, bootstrap_modes, format_replicas,
+                                        local_fit, replica_frfs, resample_weights, strata)
 from modalid.identify.pipeline import identify
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import lsfd
@@ -216,8 +216,12 @@ def test_full_refit_matches_the_modes_of_every_replica(noisy):
     r = b.replicas
     assert r.refit == "full" and r.matched.all()
     assert np.all(np.abs(r.natural_frequency_hz / FREQ_HZ - 1) < 1e-2)
-    with pytest.raises(FitError, match="needs the identification"):
-        bootstrap_modes(ident, 4, refit="full")
+    # without identify_fn the identification reruns with its own settings (FitSettings): the same replicas
+    again = bootstrap_modes(ident, 4, refit="full", progress=False).replicas
+    np.testing.assert_allclose(again.natural_frequency_hz, r.natural_frequency_hz, rtol=1e-9)
+    np.testing.assert_allclose(again.damping_ratio, r.damping_ratio, rtol=1e-7)
+    with pytest.raises(FitError, match="needs the identification"):      # a FitSpec carries no settings
+        bootstrap_modes(FitSpec.of(ident), 4, refit="full")
 
 
 def test_without_spectra_the_fit_covariance_stands_in():

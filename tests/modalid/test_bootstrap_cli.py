@@ -141,14 +141,14 @@ def test_campaign_toml_bootstrap_field(tmp_path, capsys):
     text = toml.read_text().split("\n[bootstrap]")[0]       # IS-10's own asks for 40 replicas
     toml.write_text(text + "\n[bootstrap]\nreplicas = 6\nseed = 2\n")
     cfg = read_campaign(d)
-    assert cfg.bootstrap_replicas == 6 and cfg.bootstrap_seed == 2 and cfg.bootstrap_refit == "local"
+    assert cfg.bootstrap.replicas == 6 and cfg.bootstrap.seed == 2 and cfg.bootstrap.refit == "local"
     res = run_campaign(d, progress=False)
     assert res.model.modal_replicas.n_replicas == 6 and res.model.stringbed_replicas.n_replicas == 6
     assert any("6 replicas from resampled hits (75 accepted hits in 26 strata)" in ln for ln in res.summary_lines())
     toml.write_text(text + "\n[bootstrap]\nreplicas = 1\n")
     rc = main(["campaign", str(d), "-o", str(tmp_path / "r.h5")])
     line = _one_error_line(capsys.readouterr().err)
-    assert rc == 2 and "field 'bootstrap.replicas'" in line and "at least 2" in line
+    assert rc == 2 and "[bootstrap] replicas" in line and "at least 2" in line
     toml.write_text(text + "\n[bootstrap]\nreplica = 10\n")
     rc = main(["campaign", str(d), "-o", str(tmp_path / "r.h5")])
     assert rc == 2 and "unknown field" in _one_error_line(capsys.readouterr().err)

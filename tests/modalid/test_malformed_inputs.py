@@ -87,7 +87,7 @@ def test_a_campaign_naming_a_fifo_is_refused_at_its_field(tmp_path, capsys, no_h
     os.mkfifo(camp / "hammer_test.uff")
     rc = modalid_main(["campaign", str(camp), "-q", "-o", str(tmp_path / "r.h5")])
     err = one_error(capsys.readouterr().err, "modalid")
-    assert rc == 2 and "campaign.toml: field 'frf.records': names 'hammer_test.uff', which is a FIFO" in err
+    assert rc == 2 and "campaign.toml: [frf] records: names 'hammer_test.uff', which is a FIFO" in err
 
 
 def test_a_fifo_campaign_toml_is_refused(tmp_path, capsys, no_hang):
@@ -222,11 +222,11 @@ def test_points_files_given_twice_are_joined(tmp_path, capsys):
 
 
 def test_fit_modes_given_twice_add_up():
-    from modalid.commands.fit import _parse_modes
-    assert _parse_modes(",".join(["150,420", "530"])) == [150.0, 420.0, 530.0]
+    from modalid.settings import parse_modes
+    assert parse_modes(",".join(["150,420", "530"])) == (150.0, 420.0, 530.0)
     from modalid.errors import InputError
     with pytest.raises(InputError, match="'auto' cannot be mixed"):
-        _parse_modes("auto,420")
+        parse_modes("auto,420")
 
 
 @pytest.mark.parametrize("prog, argv, option", [

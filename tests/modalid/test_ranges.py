@@ -145,7 +145,7 @@ def test_a_campaign_ball_mass_in_grams_names_the_field(tmp_path, capsys):
     (camp / "campaign.toml").write_text(text)
     rc = modalid_main(["campaign", str(camp), "-q", "-o", str(tmp_path / "r.h5")])
     err = one_error(capsys.readouterr().err, "modalid")
-    assert rc == 2 and "campaign.toml: field 'stringbed.ball_mass_kg': 57 kg is no tennis ball" in err
+    assert rc == 2 and "campaign.toml: [stringbed] ball_mass_kg: 57 kg is no tennis ball" in err
 
 
 # --------------------------------------------------------------------------- lab tables in the wrong unit
