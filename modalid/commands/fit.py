@@ -72,10 +72,10 @@ def load_frf_set(path, points=None):
 
 
 def run(args):
-    from modalid.data import Provenance, RacketModel
+    from modalid.data import Provenance, RacketModel, Source
     from modalid.errors import ToolkitError
     from modalid.identify.pipeline import identify
-    from modalid.model.file import source, write_model
+    from modalid.model.file import write_model
 
     if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
         from modalid.errors import InputError
@@ -87,7 +87,7 @@ def run(args):
         ident = identify(frf_set, settings)
     except ToolkitError as exc:
         raise as_option(exc).at(file=args.frf) from None
-    sources = [source("frf", args.frf)] + ([source("points", args.points)] if args.points else [])
+    sources = [Source.of("frf", args.frf)] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if boot_settings:
         from modalid.identify.bootstrap import bootstrap_modes
