@@ -51,6 +51,7 @@ def timing(n_full: int) -> None:
     from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
+    from modalid.settings import FitSettings
     from modalid.stringbed.bootstrap import bootstrap_stringbed
     from modalid.stringbed.fit import identify_stringbed, read_cor_tests, read_static_tests
 
@@ -60,7 +61,7 @@ def timing(n_full: int) -> None:
         warnings.simplefilter("ignore")
         s = frf_set_from_hits(rec.hits, pts, progress=False).frf_set
     t = time.perf_counter()
-    ident = identify(s, (150.0, 700.0), max_order=40, progress=False)
+    ident = identify(s, FitSettings(band_hz=(150.0, 700.0), max_order=40), progress=False)
     t_ident = time.perf_counter() - t
     t = time.perf_counter()
     b = bootstrap_modes(ident, 40, progress=False)
@@ -73,8 +74,7 @@ def timing(n_full: int) -> None:
     bootstrap_stringbed(fit.stringbed, cor, st, n_replicas=40, settings=fit.settings, progress=False)
     t_sb = time.perf_counter() - t
     t = time.perf_counter()
-    bootstrap_modes(ident, n_full, refit="full", progress=False,
-                    identify_fn=lambda x: identify(x, (150.0, 700.0), max_order=40, progress=False))
+    bootstrap_modes(ident, n_full, refit="full", progress=False)      # reruns identify with ident's settings
     t_full = (time.perf_counter() - t) / n_full
     print(f"IS-10 sample campaign: {s.spectra.n_used} accepted hits at {len(s.input_point_id)} points, "
           f"{ident.n_modes} modes")
@@ -95,6 +95,7 @@ def coverage(trials: int, hits: int, replicas: int) -> None:
     from impact.uncertainty import predict_replicas
     from modalid.identify.bootstrap import bootstrap_modes
     from modalid.identify.pipeline import identify
+    from modalid.settings import FitSettings
     from modalid.data.replicas import percentile_interval
     from modalid.stringbed.bootstrap import bootstrap_stringbed
     from modalid.stringbed.core import synthesize_cor_tests
@@ -109,7 +110,7 @@ def coverage(trials: int, hits: int, replicas: int) -> None:
         s = campaign(9000 + k, hits=hits)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            ident = identify(s, BAND, max_order=20, progress=False)
+            ident = identify(s, FitSettings(band_hz=BAND, max_order=20), progress=False)
         if ident.n_modes != 2:
             skipped += 1
             continue

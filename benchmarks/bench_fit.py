@@ -115,6 +115,7 @@ def child(which, data, order, out):
     else:
         from modalid.data import FrfSet
         from modalid.identify.pipeline import identify
+        from modalid.settings import FitSettings
         ids = [str(i + 1) for i in range(H.shape[0])]
         xy = np.c_[d["x"], d["y"]]
         if bool(d["roving"]):                               # one accelerometer (the point j), hammer at every point
@@ -127,7 +128,7 @@ def child(which, data, order, out):
                    estimator="imported")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            r = identify(s, band, max_order=order, progress=False)
+            r = identify(s, FitSettings(band_hz=band, max_order=order), progress=False)
         fn, zeta = r.natural_frequency_hz, r.damping_ratio
     t = time.perf_counter() - t0
     Path(out).write_text(json.dumps(dict(fit_s=t, fn=list(map(float, fn)), zeta=list(map(float, zeta)))))

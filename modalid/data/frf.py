@@ -17,11 +17,12 @@ import numpy as np
 from modalid.data.fields import frozen_array, frozen_strings
 from modalid.data.model import DIRECTIONS, REGIONS
 from modalid.errors import ValidationError
+from modalid.settings.names import ESTIMATORS as _FRF_ESTIMATORS
 from modalid.synth import FRF_KINDS
 
 FRF_UNITS = {"receptance": "m/N", "mobility": "m/s/N", "accelerance": "m/s^2/N"}
 #: how an FRF set's FRFs were made: estimated from hits (H1, H2, Hv) or imported from a file of FRFs
-ESTIMATORS = ("H1", "H2", "Hv", "imported")
+ESTIMATORS = _FRF_ESTIMATORS + ("imported",)
 
 
 @dataclass(frozen=True, eq=False)

@@ -234,7 +234,7 @@ class ModalModel:
 
 # --------------------------------------------------------------------------- string bed
 
-E_BG_MODELS = ("constant", "linear")
+from modalid.settings.names import E_BG_MODELS  # noqa: E402,F401
 
 
 @dataclass(frozen=True)

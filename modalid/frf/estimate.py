@@ -34,7 +34,7 @@ from modalid.frf.hits import CheckSettings, check_hits, find_pulse
 from modalid.io.records import FRF_KIND_OF_RESPONSE, Hit
 from modalid.frf.windows import exponential_window, force_window, validate_window_settings
 
-ESTIMATORS = ("H1", "H2", "Hv")
+from modalid.settings.names import ESTIMATORS  # noqa: E402
 
 
 # --------------------------------------------------------------------------- pure estimators

@@ -79,7 +79,7 @@ from modalid.data.replicas import ModalReplicas, percentile_interval, replica_se
 
 #: complex values (replicas x lines x FRFs) refined together in one batch (memory ~ 40 x this x 8 bytes)
 BATCH_VALUES = 400_000
-REFITS = ("local", "full")
+from modalid.settings.names import REFITS  # noqa: E402
 
 
 

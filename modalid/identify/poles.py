@@ -74,7 +74,7 @@ from modalid.identify.poleset import (PoleSet, _degrees, _disable, _exp_sums, _k
                                       _uniform_step, band_lines)
 from modalid.identify.roots import aberth_roots  # noqa: F401  (re-exported)
 
-METHODS = ("plscf", "lsce")
+from modalid.settings.names import POLE_METHODS as METHODS  # noqa: E402  (the keys of ESTIMATORS: tested)
 
 
 # --------------------------------------------------------------------------- LSCE

@@ -64,7 +64,7 @@ class StringBedBootstrap:
     strata: dict
 
 
-DYNAMIC_MODES = ("covariance", "refit")
+from modalid.settings.names import DYNAMIC_MODES  # noqa: E402
 
 
 def stringbed_refit(settings, nominal=None, dynamic: str = "refit") -> Callable:

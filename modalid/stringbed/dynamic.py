@@ -80,8 +80,7 @@ from modalid.laws import DAMPINGS, F_REF_N, LAWS, X_REF_M, dynamic_force
 
 #: RK4 steps per contact time of the clamped integration (Tc to ~1e-7, e to ~1e-8)
 DEFAULT_STEPS = 60
-ELASTIC_LAWS = ("exponential", "power")
-DAMPING_LAWS = ("hunt_crossley", "kelvin_voigt", "power", "hunt_crossley_rate", "hunt_crossley_force")
+from modalid.settings.names import DAMPING_LAWS, ELASTIC_LAWS  # noqa: E402,F401  (the keys of LAWS, DAMPINGS: tested)
 #: starting residual scales: e_BG [-], contact time [relative], static force [fraction of the largest]
 SIGMA_START = (0.01, 0.01, 0.02)
 #: floors of the residual scales (noise-free tests)

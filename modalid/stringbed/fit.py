@@ -61,7 +61,7 @@ COR_REQUIRED = ("inbound_speed_m_per_s", "rebound_speed_m_per_s")
 COR_OPTIONAL = ("contact_time_s", "peak_force_n")
 STATIC_COLUMNS = ("force_n", "deflection_m", "specimen")
 SPECIMENS = ("ball", "ball_on_strings")
-LAW_SOURCES = ("auto", "dynamic", "static", "combined")
+from modalid.settings.names import LAW_SOURCES  # noqa: E402,F401
 #: above these a value is taken as a unit mistake (km/h, ms) and refused
 MAX_SPEED_M_PER_S = 100.0
 MAX_CONTACT_TIME_S = 0.05

@@ -23,6 +23,7 @@ from modalid.frf.file import read_frf_set, write_frf_set
 from modalid.identify.bootstrap import (MATCH_DISTANCE, FitSpec, _match, bootstrap_modes, format_replicas,
                                         local_fit, replica_frfs, resample_weights, strata)
 from modalid.identify.pipeline import identify
+from modalid.settings import FitSettings
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import lsfd
 from modalid.synth import synthesize_real
@@ -147,7 +148,7 @@ def test_refine_poles_recovers_exact_poles_and_matches_lsfd():
 
 def test_noise_free_replicas_coincide_with_the_nominal_fit():
     s = campaign(5, noise=0.0)
-    ident = identify(s, BAND, max_order=12, progress=False)
+    ident = identify(s, FitSettings(band_hz=BAND, max_order=12), progress=False)
     b = bootstrap_modes(ident, 12, progress=False)
     r, m = b.replicas, b.modal
     assert r.matched.all()
@@ -210,9 +211,9 @@ def test_matching_records_a_missed_mode():
 
 
 def test_full_refit_matches_the_modes_of_every_replica(noisy):
-    ident = identify(noisy, BAND, max_order=12, progress=False)
-    b = bootstrap_modes(ident, 4, refit="full", identify_fn=lambda s: identify(s, BAND, max_order=12,
-                                                                                 progress=False), progress=False)
+    ident = identify(noisy, FitSettings(band_hz=BAND, max_order=12), progress=False)
+    b = bootstrap_modes(ident, 4, refit="full", progress=False,
+                        identify_fn=lambda s: identify(s, FitSettings(band_hz=BAND, max_order=12), progress=False))
     r = b.replicas
     assert r.refit == "full" and r.matched.all()
     assert np.all(np.abs(r.natural_frequency_hz / FREQ_HZ - 1) < 1e-2)
@@ -270,7 +271,7 @@ def test_a_mode_just_above_the_band_stays_in_the_refit_basis():
     from modalid.identify.bootstrap import FitSpec
     s = campaign(5, noise=0.0)
     band = (100.0, 380.0)
-    ident = identify(s, band, max_order=12, progress=False)
+    ident = identify(s, FitSettings(band_hz=band, max_order=12), progress=False)
     assert ident.n_modes == 1 and np.size(ident.out_of_band_poles) == 1
     spec = FitSpec.of(ident)
     b = bootstrap_modes(spec, 4, progress=False)

@@ -11,6 +11,7 @@ from modalid.data import RacketModel
 from modalid.data import FrfSet
 from modalid.errors import PhysicsWarning
 from modalid.identify.pipeline import identify
+from modalid.settings import FitSettings
 from modalid.identify.metrics import mac
 from modalid.model.file import read_model, write_model
 from modalid.synth import poles_from_modal, synthesize_poles, synthesize_real
@@ -100,7 +101,7 @@ SCALE_TOL = 0.03    # mass normalisation: modal scale factor within 3 %
 @pytest.fixture(scope="module")
 def truth_fit():
     s, phi = racket_truth()
-    return s, phi, identify(s, (60.0, 1000.0), max_order=30, progress=False)
+    return s, phi, identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=30), progress=False)
 
 
 def test_every_mode_and_both_of_the_close_pair_found_automatically(truth_fit):
@@ -145,14 +146,14 @@ def test_quality_metrics(truth_fit):
 
 def test_manual_selection_picks_the_pair(truth_fit):
     s, phi, _ = truth_fit
-    ident = identify(s, (60.0, 1000.0), max_order=30, modes=[391, 397], progress=False)
+    ident = identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=30, modes=[391, 397]), progress=False)
     np.testing.assert_allclose(ident.natural_frequency_hz, TRUTH_HZ[1:3], rtol=F_TOL)
 
 
 def test_exponential_window_damping_removed():
     tau = 0.25                                  # adds 1/tau = 4 1/s: zeta 0.012 -> ~0.0165 at 142 Hz
     s, phi = racket_truth(tau_s=tau, noise=0.002)
-    ident = identify(s, (60.0, 1000.0), max_order=30, progress=False)
+    ident = identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=30), progress=False)
     np.testing.assert_allclose(ident.natural_frequency_hz, TRUTH_HZ, rtol=F_TOL)
     np.testing.assert_allclose(ident.damping_ratio, TRUTH_ZETA, rtol=Z_TOL)
     # the identified (windowed) poles carry the extra 1/tau
@@ -162,7 +163,7 @@ def test_exponential_window_damping_removed():
 
 def test_two_accelerometers_poly_reference():
     s, phi = racket_truth(accelerometers=("P12", "P7"))
-    ident = identify(s, (60.0, 1000.0), max_order=20, progress=False)
+    ident = identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=20), progress=False)
     np.testing.assert_allclose(ident.natural_frequency_hz, TRUTH_HZ, rtol=F_TOL)
     m = np.diag(mac(ident.modal_model().mode_shape, phi))
     assert np.all(m > MAC_MIN)
@@ -171,7 +172,7 @@ def test_two_accelerometers_poly_reference():
 
 def test_lsce_estimator_finds_the_modes():
     s, phi = racket_truth(noise=0.001)
-    ident = identify(s, (60.0, 1000.0), max_order=30, method="lsce", progress=False)
+    ident = identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=30, method="lsce"), progress=False)
     np.testing.assert_allclose(ident.natural_frequency_hz, TRUTH_HZ, rtol=2e-3)
     np.testing.assert_allclose(ident.damping_ratio, TRUTH_ZETA, rtol=0.15)
 
@@ -183,7 +184,7 @@ def test_no_driving_point_gives_unscaled_flagged_shapes():
     xy = np.vstack([s.point_xy_m, [[0.53, 0.0]]])
     s2 = FrfSet(s.frequency_hz, s.frf, s.coherence, ["ACC"], s.input_point_id, ids, xy,
                 list(s.point_region) + ["face"], frf_kind="accelerance")
-    ident = identify(s2, (60.0, 1000.0), max_order=30, progress=False)
+    ident = identify(s2, FitSettings(band_hz=(60.0, 1000.0), max_order=30), progress=False)
     mm = ident.modal_model()
     assert not mm.mass_normalised
     assert mm.point_id == s.point_id                # the hammer points; "ACC" has no consistent scale
@@ -239,7 +240,7 @@ def real_frf_set():
 def test_real_accelerances_against_sdypy(method):
     s = real_frf_set()
     with pytest.warns(Warning, match="wrong sign"):
-        ident = identify(s, (20.0, 1000.0), max_order=40, method=method, progress=False)
+        ident = identify(s, FitSettings(band_hz=(20.0, 1000.0), max_order=40, method=method), progress=False)
     # the same six modes; damping is ~2e-4 (half-power band below the 1 Hz line spacing), so frequencies
     # agree to about the line spacing / 1e4 and damping to 25 %
     assert ident.n_modes == 6
@@ -260,7 +261,7 @@ def test_real_accelerances_default_settings():
     # the six modes and nothing else (no pole of the 1-20 Hz edge, the leakage of the sharp peaks or the noise)
     s = real_frf_set()
     with pytest.warns(Warning, match="wrong sign"):
-        ident = identify(s, (1.0, 1000.0), progress=False)
+        ident = identify(s, FitSettings(band_hz=(1.0, 1000.0)), progress=False)
     assert ident.n_modes == 6
     np.testing.assert_allclose(ident.natural_frequency_hz, SDYPY_HZ, rtol=1e-4)
     np.testing.assert_allclose(ident.damping_ratio, SDYPY_ZETA, rtol=0.25)
@@ -330,7 +331,7 @@ def check_lab_fit(ident, phi, truth=slice(None), msf_tol=0.25):
 ])
 def test_lab_data_default_settings(case):
     s, phi = lab_truth(**case)
-    check_lab_fit(identify(s, (50.0, 1000.0), progress=False), phi,
+    check_lab_fit(identify(s, FitSettings(band_hz=(50.0, 1000.0)), progress=False), phi,
                   msf_tol=0.05 if len(s.output_point_id) == 2 else 0.25)
 
 
@@ -341,12 +342,12 @@ def test_band_edge_cutting_a_mode_and_strong_mass_line():
     s, phi = lab_truth(mass_kg=0.02)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)      # the cut mode's scaling may be flagged uncertain
-        ident = identify(s, (50.0, 652.0), progress=False)
+        ident = identify(s, FitSettings(band_hz=(50.0, 652.0)), progress=False)
     assert ident.mode_flags()[:8] == [""] * 8 and ident.mode_flags()[8] in ("E", "ES")
     assert abs(ident.natural_frequency_hz[8] - 650.0) / 650.0 < 0.1 * 0.05
     np.testing.assert_allclose(ident.damping_ratio[8], 0.05, rtol=0.3)
     assert ident.modal_model().extras["mode_cut_by_band_edge"][0].tolist() == [0] * 8 + [1]
     # the band stopping below the mode: it is fitted (out of the band) and not reported
-    below = identify(s, (50.0, 620.0), progress=False)
+    below = identify(s, FitSettings(band_hz=(50.0, 620.0)), progress=False)
     check_lab_fit(below, phi, truth=slice(0, 8))
     assert np.any(np.abs(np.abs(below.out_of_band_poles) / (2 * np.pi) - 650.0) < 10.0)

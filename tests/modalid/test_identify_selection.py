@@ -15,6 +15,7 @@ from modalid.errors import FitError, PhysicsWarning
 from modalid.data import FrfSet
 from modalid.identify.evidence import mode_evidence
 from modalid.identify.pipeline import identify
+from modalid.settings import FitSettings
 from modalid.identify.residues import lsfd
 from modalid.identify.rules import AutoRule
 from modalid.synth import poles_from_modal
@@ -26,7 +27,7 @@ BAND = (60.0, 1150.0)
 def quiet_identify(s, band=BAND, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        return identify(s, band, progress=False, **kw)
+        return identify(s, FitSettings(band_hz=band, **kw), progress=False)
 
 
 @pytest.mark.parametrize("accelerometers", [((0.60, 0.115),), ((0.60, 0.115), (0.30, 0.0))],
@@ -67,7 +68,7 @@ def test_a_weak_mode_next_to_a_strong_one_is_kept():
     s, truth = racket_set(RACKET, shape_override=weaken)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)      # its scaling may be flagged uncertain
-        ident = identify(s, BAND, progress=False)
+        ident = identify(s, FitSettings(band_hz=BAND), progress=False)
     check_modes(ident, truth, scale_tol=None)
 
 
@@ -92,7 +93,7 @@ def test_noise_only_frfs_give_no_mode():
     s = FrfSet(f, H, np.ones(H.shape), ids[:1], ids, ids, np.c_[np.linspace(0, 0.6, 12), np.zeros(12)],
                ["face"] * 12, frf_kind="accelerance", estimator="imported")
     with pytest.raises(FitError):
-        identify(s, (50.0, 950.0), progress=False)
+        identify(s, FitSettings(band_hz=(50.0, 950.0)), progress=False)
 
 
 def test_mode_just_above_the_band_is_fitted_not_reported():
@@ -120,7 +121,7 @@ def test_driving_point_near_a_node_is_flagged_and_another_driving_point_scales()
     node = ((0.53, 0.115),)
     s, truth = racket_set(RACKET, accelerometers=node)
     with pytest.warns(PhysicsWarning, match="no driving point scales them reliably"):
-        ident = identify(s, BAND, progress=False)
+        ident = identify(s, FitSettings(band_hz=BAND), progress=False)
     assert ident.mode_flags()[0] == "S" and ident.mode_flags()[1:] == [""] * 5
     assert ident.modal_model().extras["mode_scale_reliable"][0].tolist() == [0, 1, 1, 1, 1, 1]
     # with a second reference away from the node, mode 1 is scaled from it, within 10 %
@@ -138,7 +139,7 @@ def test_every_driving_point_residue_negative_names_the_cause_and_the_fix(tmp_pa
     from modalid.model.file import read_model
     s, truth = racket_set(RACKET, sign=-1.0)
     with pytest.warns(PhysicsWarning, match="opposite directions"):
-        ident = identify(s, BAND, progress=False)
+        ident = identify(s, FitSettings(band_hz=BAND), progress=False)
     assert not ident.real_modes.mass_normalised and not ident.real_modes.mode_scaled.any()
     assert "--flip-response-sign" in ident.format_table()
     path = write_frf_set(tmp_path / "frf.h5", s)

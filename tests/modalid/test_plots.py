@@ -17,6 +17,7 @@ from modalid.frf.plots import plot_frf, plot_hits, pulse_window_ms  # noqa: E402
 from modalid.frf.hits import check_hits  # noqa: E402
 from modalid.identify import plots  # noqa: E402
 from modalid.identify.pipeline import identify  # noqa: E402
+from modalid.settings import FitSettings  # noqa: E402
 from modalid.io.records import Hit  # noqa: E402
 from modalid.outputs import OutputSet  # noqa: E402
 from test_identify import racket_truth  # noqa: E402
@@ -25,7 +26,7 @@ from test_identify import racket_truth  # noqa: E402
 @pytest.fixture(scope="module")
 def ident():
     s, _ = racket_truth()
-    return identify(s, (60.0, 1000.0), max_order=30, progress=False)
+    return identify(s, FitSettings(band_hz=(60.0, 1000.0), max_order=30), progress=False)
 
 
 @pytest.fixture(autouse=True)
