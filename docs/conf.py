@@ -21,6 +21,7 @@ extensions = [
     "sphinx.ext.mathjax",
     "numpydoc",
     "cliref",
+    "settingsref",
     "plaindoc",
 ]
 templates_path = ["_templates"]

@@ -72,7 +72,7 @@ from modalid.settings import (SECTIONS, BootstrapSettings, FitSettings, FrfSetti
 
 _TOP = {"name", "properties", "points", "rebound_tests", *SECTIONS}
 #: the lab files each section names (the other keys are the section's settings)
-_FILES = {"frf": ("records",), "fit": (), "stringbed": ("cor_tests", "static_tests"), "bootstrap": ()}
+LAB_FILES = {"frf": ("records",), "fit": (), "stringbed": ("cor_tests", "static_tests"), "bootstrap": ()}
 
 
 @dataclass(frozen=True)
@@ -148,7 +148,7 @@ def read_campaign(folder) -> CampaignConfig:
         if not isinstance(v, dict):
             raise _refuse(f, s, "must be a table ([" + s + "])")
         try:
-            settings = settings_type.from_mapping(v, ignore=_FILES[s])
+            settings = settings_type.from_mapping(v, ignore=LAB_FILES[s])
         except ToolkitError as exc:
             raise (as_field(exc, f) or exc.at(file=f)) from None
         sec[s] = (v, settings)

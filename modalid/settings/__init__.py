@@ -1,14 +1,14 @@
 """The settings of every stage, declared once (frozen dataclasses).
 
-=====================  ====================  ==================================
-type                   campaign.toml         command-line options of
-=====================  ====================  ==================================
-:class:`FrfSettings`   ``[frf]``             ``modalid frf``
-:class:`FitSettings`   ``[fit]``             ``modalid fit`` (with
-                                             :class:`Tolerances`, :class:`AutoRule`)
-:class:`StringBedSettings`  ``[stringbed]``  ``modalid stringbed``
-:class:`BootstrapSettings`  ``[bootstrap]``  ``--bootstrap*`` of ``fit`` and ``stringbed``
-=====================  ====================  ==================================
+================================  =================  ==============================================
+type                              campaign.toml      command-line options of
+================================  =================  ==============================================
+:class:`FrfSettings`              ``[frf]``          ``modalid frf``
+:class:`FitSettings`              ``[fit]``          ``modalid fit`` (with :class:`Tolerances`,
+                                                     :class:`AutoRule`)
+:class:`StringBedSettings`        ``[stringbed]``    ``modalid stringbed``
+:class:`BootstrapSettings`        ``[bootstrap]``    ``--bootstrap*`` of ``fit`` and ``stringbed``
+================================  =================  ==============================================
 
 The command-line options are written by :func:`add_settings_arguments` from
 the fields' metadata and ``campaign.toml`` sections are read by

@@ -78,7 +78,7 @@ def test_every_field_is_a_key_of_its_campaign_section_and_the_reverse():
         keys = set(t.keys())
         assert len(keys) == len(t.specs())                 # one key a field
         assert set(t(**({"band_hz": (1.0, 2.0)} if t is FitSettings else {})).to_dict()) == keys
-        assert not keys & set(campaign._FILES[section])    # files are not settings
+        assert not keys & set(campaign.LAB_FILES[section])    # files are not settings
 
 
 # one non-default value for every field, as on the command line and in campaign.toml
