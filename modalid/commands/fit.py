@@ -47,34 +47,11 @@ def add_bootstrap_arguments(p):
                            title="bootstrap (confidence intervals, docs/uncertainty.rst)")
 
 
-def load_frf_set(path, points=None):
-    """FRF set from an .h5 FRF set or a UFF file; ``points`` (a points CSV) replaces the point table."""
-    import dataclasses
-
-    from modalid.errors import InputError
-    from modalid.inputs import input_file
-    path = input_file(path, "FRF set (HDF5) or UFF file")
-    from modalid.frf.hits import check_frf_values
-    if path.suffix.lower() in (".uff", ".unv", ".uf"):
-        from modalid.io.uff_frf import read_uff_frf_set
-        s = read_uff_frf_set(path, points=points)
-        check_frf_values(s, file=path)       # a corrupted line is refused, not fitted
-        return s
-    from modalid.frf.file import read_frf_set
-    s = read_frf_set(path)
-    check_frf_values(s, file=path)
-    if points is not None:
-        from modalid.io.points import read_points
-        table = read_points(points).require(list(s.output_point_id) + list(s.input_point_id), file=points)
-        s = dataclasses.replace(s, point_id=table.point_id, point_xy_m=table.point_xy_m,
-                                point_region=table.point_region)
-    return s
-
-
 def run(args):
     from modalid.data import Provenance, RacketModel, Source
     from modalid.errors import ToolkitError
     from modalid.identify.pipeline import identify
+    from modalid.io.lab import read_frf_input
     from modalid.model.file import write_model
 
     if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
@@ -82,7 +59,7 @@ def run(args):
         raise InputError(f"needs at least 2 replicas, got {args.bootstrap}", place="option --bootstrap")
     settings = FitSettings.from_args(args)
     boot_settings = BootstrapSettings.from_args(args)
-    frf_set = load_frf_set(args.frf, args.points)
+    frf_set = read_frf_input(args.frf, args.points)
     try:
         ident = identify(frf_set, settings)
     except ToolkitError as exc:

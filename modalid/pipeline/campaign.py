@@ -65,7 +65,7 @@ import os
 
 from modalid.errors import InputError, ToolkitError
 from modalid.inputs import input_file
-from modalid.model.properties import load_toml
+from modalid.io.tomlfile import load_toml
 
 from modalid.settings import (SECTIONS, BootstrapSettings, FitSettings, FrfSettings, StringBedSettings,
                               as_field, field_place)
@@ -292,7 +292,8 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
 
     from modalid import __version__
     from modalid.data import Ball, Provenance, RacketModel, Source
-    from modalid.frf.estimate import frf_set_from_hits, read_hammer_test
+    from modalid.frf.estimate import frf_set_from_hits
+    from modalid.io.lab import read_hammer_test
     from modalid.data import FrfSet
     from modalid.identify.pipeline import identify
     from modalid.model.properties import read_properties
