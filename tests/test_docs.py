@@ -147,6 +147,23 @@ def test_command_reference_covers_every_option(prog):
         assert "::\n\n   " + prog + " " + name in body       # the usage line
 
 
+def test_campaign_page_lists_every_settings_field():
+    """docs/formats.rst renders the campaign.toml fields from the settings types: every key and flag
+    of every section, under its section, and the page uses the directive."""
+    import settingsref
+    from modalid.settings import SECTIONS
+    text = settingsref.reference_text()
+    parts = re.split(r"^\[(\w+)\]\n~+\n", text, flags=re.M)
+    by_section = dict(zip(parts[1::2], parts[2::2]))
+    assert list(by_section) == list(SECTIONS)
+    for section, t in SECTIONS.items():
+        for spec in t.specs():
+            assert f"``{spec.key}``" in by_section[section] and f"``{spec.flag}``" in by_section[section], spec.key
+            for c in spec.choices or ():
+                assert f'"{c}"' in by_section[section], (spec.key, c)
+    assert ".. settings-reference::" in (DOCS / "formats.rst").read_text(encoding="utf-8")
+
+
 def test_commands_page_uses_the_generator_for_both_programs():
     text = (DOCS / "commands.rst").read_text(encoding="utf-8")
     assert ".. cli-reference:: modalid" in text and ".. cli-reference:: impact" in text

@@ -1,2 +1,2 @@
-"""Assembly of the stages into a racket model: ``modalid build`` (:mod:`.build`) and ``modalid campaign``
-(:mod:`.campaign`). Above every stage of the front half; no stage imports it."""
+"""Assembly of the stages into a racket model: ``modalid build`` (:mod:`modalid.pipeline.build`) and ``modalid campaign``
+(:mod:`modalid.pipeline.campaign`). Above every stage of the front half; no stage imports it."""

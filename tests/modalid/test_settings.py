@@ -267,7 +267,7 @@ def _frf_file(path: Path):
 
 def _flipped_records(src: Path, points: Path, dest: Path):
     """The hammer test with every response times -1 (accelerometer mounted the other way)."""
-    from modalid.frf.estimate import read_hammer_test
+    from modalid.io.lab import read_hammer_test
     from modalid.io.uff import write_uff_time_records
     records, table = read_hammer_test(src, points, progress=False)
     hits = [dataclasses.replace(h, response=-h.response) for h in records.hits]
