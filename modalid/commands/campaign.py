@@ -5,7 +5,10 @@
 ``--bootstrap N`` overrides campaign.toml's ``[bootstrap] replicas`` (0: none).
 
 DIR/campaign.toml names the lab files (properties, points, hammer-test records,
-COR and static tests) and the settings of each stage (see :mod:`modalid.pipeline.campaign`).
+COR and static tests) and the settings of each stage (see :mod:`modalid.pipeline.campaign`):
+every option of ``modalid frf``, ``fit`` and ``stringbed`` is a key of its section
+(:mod:`modalid.settings`; docs/formats.rst lists them), and the campaign gives the model of
+those commands run one by one with the same options.
 Prints each stage as it starts, then what was used and what was rejected; the
 model file's provenance lists every source file with its SHA-256.
 """

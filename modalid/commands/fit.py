@@ -22,7 +22,9 @@ tolerances ``--tol-frequency 0.01`` (1 %), ``--tol-damping 0.05`` (5 %),
 (modes outside the band are fitted, not reported); one BLAS thread
 (``--blas-threads 1``).  ``--flip-response-sign`` multiplies every FRF by -1
 (hammer and accelerometer taken along opposite directions).
-See docs/identification_selection.rst.
+See docs/identification_selection.rst.  Every option but the files is a field of
+:class:`modalid.settings.FitSettings` (``--bootstrap*``: :class:`modalid.settings.BootstrapSettings`),
+hence a key of ``campaign.toml``'s ``[fit]`` (``[bootstrap]``).
 """
 from __future__ import annotations
 

@@ -11,6 +11,10 @@ by integrating the ball against the clamped bed (docs/stringbed_dynamic.rst).
 the replicas of both laws in /stringbed/replicas (docs/uncertainty.rst); the dynamic law's are drawn
 from the covariance of its fit unless ``--bootstrap-timedomain-law`` refits it on every resample.
 
+Every option but the files is a field of :class:`modalid.settings.StringBedSettings`
+(``--bootstrap*``: :class:`modalid.settings.BootstrapSettings`), hence a key of
+``campaign.toml``'s ``[stringbed]`` (``[bootstrap]``).
+
 ``modalid stringbed --default [--ball-mass-kg 0.057] -o SB.h5`` writes the documented default
 (Kawazoe: e_BG 0.83, exponential law alpha 98 N, beta 57.7 1/m, tested 20-30 m/s).
 """

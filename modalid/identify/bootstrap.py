@@ -243,19 +243,7 @@ def bootstrap_modes(ident, n_replicas, *, seed: int = 0, refit: str = "local", s
     """
     from tqdm import tqdm
 
-    from modalid.settings import BootstrapSettings
-    if isinstance(n_replicas, BootstrapSettings):
-        n_replicas, seed, refit = n_replicas.replicas, n_replicas.seed, n_replicas.refit
-    if refit == "full" and identify_fn is None and getattr(ident, "fit_settings", None) is not None:
-        identify_fn = _rerun(ident.fit_settings)
-    if isinstance(n_replicas, bool) or not isinstance(n_replicas, (int, np.integer)) or n_replicas < 2:
-        raise FitError(f"needs at least 2 replicas, got {n_replicas!r}", place="bootstrap.replicas")
-    if refit not in REFITS:
-        raise FitError(f"must be one of {', '.join(REFITS)}, got {refit!r}", place="bootstrap.refit")
-    if refit == "full" and identify_fn is None:
-        raise FitError("a full refit needs the identification to rerun (an Identification with its settings, or "
-                       "identify_fn)", place="bootstrap.refit")
-    seed = replica_seed(seed)
+    n_replicas, seed, refit, identify_fn = _arguments(ident, n_replicas, seed, refit, identify_fn)
     rng = np.random.default_rng(seed)
     spec = FitSpec.of(ident)
     s = spec.frf_set
@@ -387,6 +375,24 @@ def format_replicas(modal, boot: ModalBootstrap, confidence: float = 0.95) -> st
     if boot.fixed_points:
         lines.append(f"held fixed (one accepted hit, no scatter to resample): point(s) {', '.join(boot.fixed_points)}")
     return "\n".join(lines)
+
+
+def _arguments(ident, n_replicas, seed, refit, identify_fn):
+    """(N, seed, refit, identify_fn) of :func:`bootstrap_modes`' arguments, checked; a full refit without
+    ``identify_fn`` reruns the identification with its own settings."""
+    from modalid.settings import BootstrapSettings
+    if isinstance(n_replicas, BootstrapSettings):
+        n_replicas, seed, refit = n_replicas.replicas, n_replicas.seed, n_replicas.refit
+    if refit == "full" and identify_fn is None and getattr(ident, "fit_settings", None) is not None:
+        identify_fn = _rerun(ident.fit_settings)
+    if isinstance(n_replicas, bool) or not isinstance(n_replicas, (int, np.integer)) or n_replicas < 2:
+        raise FitError(f"needs at least 2 replicas, got {n_replicas!r}", place="bootstrap.replicas")
+    if refit not in REFITS:
+        raise FitError(f"must be one of {', '.join(REFITS)}, got {refit!r}", place="bootstrap.refit")
+    if refit == "full" and identify_fn is None:
+        raise FitError("a full refit needs the identification to rerun (an Identification with its settings, or "
+                       "identify_fn)", place="bootstrap.refit")
+    return int(n_replicas), replica_seed(seed), refit, identify_fn
 
 
 def _rerun(settings) -> Callable:

@@ -50,7 +50,7 @@ from modalid.identify.poles import PoleSet, band_lines, estimate_poles
 from modalid.identify.refine import refine_poles
 from modalid.identify.residues import ResidueFit, lsfd, remove_window_damping
 from modalid.identify.scaling import RealModes, real_shapes
-from modalid.identify.stabilization import AutoRule, Diagram, Selection, Tolerances, select_auto, select_manual, stabilize
+from modalid.identify.stabilization import Diagram, Selection, select_auto, select_manual, stabilize
 from modalid.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads  # noqa: F401
 from modalid.settings.fit import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER, FitSettings  # noqa: F401
