@@ -172,7 +172,7 @@ def test_estimate_h1_h2_hv_on_spectra_with_known_bias():
 
 def test_refusals():
     hits = _campaign(faults={}, hits_per_point=1, noise=False)
-    with pytest.raises(InputError, match="--estimator"):
+    with pytest.raises(InputError, match="frf.estimator: must be one of H1, H2, Hv"):
         frf_set_from_hits(hits, TABLE, estimator="H3", progress=False)
     with pytest.raises(InputError, match="shorter than the force pulse"):
         frf_set_from_hits(hits, TABLE, force_window_s=1e-4, progress=False)

@@ -96,8 +96,10 @@ def test_average_linkage_and_tolerance_checks():
     x = np.array([0.0, 0.1, 0.2, 5.0, 5.1])
     lab = average_linkage(np.abs(x[:, None] - x[None, :]), 1.0)
     assert len(set(lab[:3])) == 1 and len(set(lab[3:])) == 1 and lab[0] != lab[3]
-    with pytest.raises(FitError, match="option --tol-damping"):
+    with pytest.raises(FitError, match="fit.tol_damping: tolerance must lie in") as e:
         Tolerances(damping=0.0)
+    from modalid.settings import as_option
+    assert as_option(e.value).place == "option --tol-damping"          # the command line names the flag
 
 
 def test_fragments_of_one_drifting_pole_are_merged_a_coexisting_neighbour_is_not():
@@ -137,5 +139,11 @@ def test_vectors_of_random_phase_are_no_mode():
 def test_auto_rule_refuses_impossible_settings(kw, message):
     from modalid.errors import FitError
     from modalid.identify.stabilization import AutoRule
-    with pytest.raises(FitError, match=message):
+    from modalid.settings import as_field, as_option
+    place, problem = message.split(": ", 1)
+    key = next(iter(kw))
+    with pytest.raises(FitError, match=problem) as e:
         AutoRule(**kw)
+    assert e.value.place == f"fit.{key}"                                 # the library names the field
+    assert as_option(e.value).place == place                            # the command line the flag
+    assert as_field(e.value, "campaign.toml").place == f"[fit] {key}"   # a campaign the field
