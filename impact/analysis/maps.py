@@ -375,7 +375,7 @@ class FaceMap:
     sense : str                    "above" or "below"
     sweet_area_m2 : float          area where the quantity reaches T [m^2]
     face_area_m2 : float           pi a b [m^2]
-    spots : tuple of impact.sweetspots.SweetSpot
+    spots : tuple of impact.analysis.sweetspots.SweetSpot
     conditions : impact.conditions.Conditions
     properties : modalid.data.Properties
     """
@@ -403,6 +403,11 @@ class FaceMap:
         """Columns of MAP.csv: ``x_m``, ``y_m`` and the quantity's column."""
         p = self.prediction
         return {"x_m": p["x_m"], "y_m": p["y_m"], self.column: p[self.column]}
+
+    def plot(self, ax=None, **kw):
+        """Draw the map with its sweet area and spots (:func:`impact.views.plotting.plot_face_map`); the Axes."""
+        from impact.views.plotting import plot_face_map
+        return plot_face_map(self, ax=ax, **kw)
 
 
 def values_on_grid(grid: MapGrid, column_values) -> np.ndarray:
@@ -432,7 +437,7 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     refine : int
         Sub-cells per step for the sweet area.
     spots : bool
-        Also locate the sweet spots (:func:`impact.sweetspots.sweet_spots`).
+        Also locate the sweet spots (:func:`impact.analysis.sweetspots.sweet_spots`).
     progress : bool or None
         tqdm progress bar (None: only on a terminal).
     threshold_rule : str, optional
@@ -459,7 +464,7 @@ def face_map(model, quantity="V_B", conditions=None, threshold=None, threshold_f
     area = sweet_area_m2(grid, values, T, sense, refine)
     found = ()
     if spots:
-        from impact.sweetspots import sweet_spots
+        from impact.analysis.sweetspots import sweet_spots
         found = sweet_spots(model, conditions, pred)
     return FaceMap(racket=model.name, quantity=quantity, column=column, grid=grid, values=values, prediction=pred,
                    threshold=T, threshold_rule=rule, sense=sense, sweet_area_m2=area,

@@ -191,6 +191,12 @@ class ReboundReport:
             cols[f"difference_{m}"] = self.difference(m)
         return cols
 
+    def plot(self) -> dict:
+        """The report's figures, {file name: Figure}: predicted vs measured, e along the centreline
+        (:func:`impact.views.report_page.figures`; the caller closes them)."""
+        from impact.views.report_page import figures
+        return figures(self)
+
 
 def line_speeds(speeds, rel_gap=0.05) -> tuple:
     """Ball speeds of the centreline curves.
@@ -224,7 +230,7 @@ def rebound_report(model, tests: ReboundTests, n_centreline=101) -> ReboundRepor
     """
     from impact.chain import predict
     from impact.racket import load_racket
-    from impact.sweetspots import centreline_points
+    from impact.analysis.sweetspots import centreline_points
 
     model = load_racket(model)
     props = model.properties
