@@ -29,8 +29,9 @@ def available_commands() -> dict[str, tuple[str, str]]:
 
 
 def main(argv=None) -> int:
+    from modalid.settings import as_option       # a refusal naming a settings field names its flag
     return run_cli("modalid", "Racket lab files -> racket model file (front half of modalid + impact).",
-                   available_commands(), argv)
+                   available_commands(), argv, translate=as_option)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,8 +17,8 @@ temporary files (exit status 128 + the signal); what killed runs left behind
 is removed when a command starts (:func:`modalid.outputs.clean_up_after_killed_runs`).
 An option given twice is refused unless it adds up (``action="append"`` or
 ``"extend"``): argparse would keep only the last.  A refusal that names a
-settings field (``fit.edge_margin``, :mod:`modalid.settings`) names its flag
-(``option --edge-margin``).
+settings field (``fit.edge_margin``, :mod:`modalid.settings`) is printed with its flag
+(``option --edge-margin``): ``modalid``'s ``translate``.
 """
 from __future__ import annotations
 
@@ -159,8 +159,13 @@ def build_parser(prog: str, description: str, commands: dict[str, tuple[str, str
     return parser
 
 
-def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], argv=None) -> int:
-    """Parse ``argv``, run the command, turn every refusal into one line + exit 2."""
+def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], argv=None,
+            translate=None) -> int:
+    """Parse ``argv``, run the command, turn every refusal into one line + exit 2.
+
+    ``translate`` (a refusal -> a refusal) renames its place before it is printed: ``modalid``
+    names a settings field as its flag (:func:`modalid.settings.as_option`).
+    """
     from modalid import inputs
     from modalid.outputs import clean_up_after_killed_runs
     debug = bool(os.environ.get("MODALID_DEBUG"))
@@ -188,8 +193,9 @@ def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], a
     except ToolkitError as exc:
         if debug:
             raise
-        from modalid.settings import as_option     # a settings field ("fit.edge_margin") named as its flag
-        print(f"{prog}: error: {_with_file(as_option(exc), locals().get('args')).message}", file=sys.stderr)
+        if translate is not None:                 # e.g. a settings field ("fit.edge_margin") named as its flag
+            exc = translate(exc)
+        print(f"{prog}: error: {_with_file(exc, locals().get('args')).message}", file=sys.stderr)
         return 2
     except BrokenPipeError:      # the reader went away (``modalid inspect X | head``): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)

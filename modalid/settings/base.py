@@ -142,6 +142,13 @@ class Settings:
     SECTION: ClassVar[str] = ""
     #: a flag prefix dropped from the campaign key ("bootstrap-": --bootstrap-seed -> seed)
     FLAG_PREFIX: ClassVar[str] = ""
+    #: campaign section -> the settings type of that section (``class X(Settings, section="fit")``)
+    registry: ClassVar[dict] = {}
+
+    def __init_subclass__(cls, section: str | None = None, **kw):
+        super().__init_subclass__(**kw)
+        if section is not None:
+            Settings.registry[section] = cls
 
     @classmethod
     def specs(cls) -> tuple[Spec, ...]:
@@ -392,8 +399,7 @@ def add_settings_arguments(parser, settings_type, *, only=None, title: str | Non
 # --- places: the field in a campaign, the flag on the command line -----------------------------------------------
 
 def _all_specs():
-    from modalid.settings import SECTIONS
-    return [s for t in SECTIONS.values() for s in t.specs()]
+    return [s for t in Settings.registry.values() for s in t.specs()]
 
 
 def spec_of_place(place: str | None) -> Spec | None:
@@ -428,9 +434,8 @@ def as_field(exc: ToolkitError, config_file, while_reading=None) -> ToolkitError
     if s is not None:
         place = field_place(s.section, s.key)
     else:                              # a key of a section that is no field (unknown)
-        from modalid.settings import SECTIONS
         section, _, key = (exc.place or "").partition(".")
-        if section not in SECTIONS or not key:
+        if section not in Settings.registry or not key:
             return None
         place = field_place(section, key)
     problem = exc.problem

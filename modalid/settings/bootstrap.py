@@ -13,7 +13,7 @@ DynamicMode = Literal[DYNAMIC_MODES]
 
 
 @dataclass(frozen=True)
-class BootstrapSettings(Settings):
+class BootstrapSettings(Settings, section="bootstrap"):
     """The bootstraps of the modes (:mod:`modalid.identify.bootstrap`) and of the string bed
     (:mod:`modalid.stringbed.bootstrap`); docs/uncertainty.rst.
 

@@ -106,7 +106,7 @@ class AutoRule(Settings):
 
 
 @dataclass(frozen=True)
-class FitSettings(Settings):
+class FitSettings(Settings, section="fit"):
     """Every setting of the modal identification (:func:`modalid.identify.pipeline.identify`).
 
     Attributes

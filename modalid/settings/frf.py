@@ -13,7 +13,7 @@ Estimator = Literal[ESTIMATORS]
 
 
 @dataclass(frozen=True)
-class FrfSettings(Settings):
+class FrfSettings(Settings, section="frf"):
     """Every setting of hits -> FRF set (:func:`modalid.frf.estimate.frf_set_from_hits`).
 
     Attributes

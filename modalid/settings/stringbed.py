@@ -20,7 +20,7 @@ DEFAULT_BALL_MASS_KG = 0.057
 
 
 @dataclass(frozen=True)
-class StringBedSettings(Settings):
+class StringBedSettings(Settings, section="stringbed"):
     """Every setting of COR and static tests -> string bed (:func:`modalid.stringbed.fit.identify_stringbed`).
 
     Attributes

@@ -73,7 +73,8 @@ def test_every_option_is_a_field_and_every_field_an_option():
 
 def test_every_field_is_a_key_of_its_campaign_section_and_the_reverse():
     from modalid.pipeline import campaign
-    assert set(campaign._TOP) >= set(SECTIONS)
+    from modalid.settings import Settings
+    assert set(campaign._TOP) >= set(SECTIONS) and Settings.registry == SECTIONS
     for section, t in SECTIONS.items():
         keys = set(t.keys())
         assert len(keys) == len(t.specs())                 # one key a field
