@@ -70,11 +70,13 @@ import numpy as np
 from modalid.errors import FitError
 from modalid.identify.bootstrap_refit import (MATCH_DISTANCE, _accelerance, _check_distance, _full,  # noqa: F401
                                               _line_variance, _local, _match)
+from modalid.identify.pipeline import identify
 from modalid.identify.poles import band_lines
 from modalid.identify.refine_batch import refine_poles_batch
 from modalid.identify.residues import real_shapes, remove_window_damping
 from modalid.identify.resample import replica_frfs, resample_weights, strata  # noqa: F401  (re-exported)
 from modalid.synth import modal_from_poles
+from modalid.settings import BootstrapSettings
 from modalid.data.replicas import ModalReplicas, percentile_interval, replica_seed
 
 #: complex values (replicas x lines x FRFs) refined together in one batch (memory ~ 40 x this x 8 bytes)
@@ -380,7 +382,6 @@ def format_replicas(modal, boot: ModalBootstrap, confidence: float = 0.95) -> st
 def _arguments(ident, n_replicas, seed, refit, identify_fn):
     """(N, seed, refit, identify_fn) of :func:`bootstrap_modes`' arguments, checked; a full refit without
     ``identify_fn`` reruns the identification with its own settings."""
-    from modalid.settings import BootstrapSettings
     if isinstance(n_replicas, BootstrapSettings):
         n_replicas, seed, refit = n_replicas.replicas, n_replicas.seed, n_replicas.refit
     if refit == "full" and identify_fn is None and getattr(ident, "fit_settings", None) is not None:
@@ -397,7 +398,6 @@ def _arguments(ident, n_replicas, seed, refit, identify_fn):
 
 def _rerun(settings) -> Callable:
     """The identification of a replica's FRF set with the nominal settings (the set is already sign-flipped)."""
-    from modalid.identify.pipeline import identify
     again = settings.replace(flip_response_sign=False)
 
     def fn(frf_set):
