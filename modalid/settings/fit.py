@@ -50,7 +50,18 @@ class Tolerances(Settings):
 
 @dataclass(frozen=True)
 class AutoRule(Settings):
-    """Parameters of the automatic selection rule (:mod:`modalid.identify.stabilization`)."""
+    """Parameters of the automatic selection rule (:mod:`modalid.identify.stabilization`, steps 1-7).
+
+    The last four belong to step 7's weak modes and duplicates (:mod:`modalid.identify.support`,
+    docs/identification_selection.rst): a candidate that fails only the contribution is kept as a mode
+    weak at the reference when its column spans ``weak_min_orders`` of the longest (0.15: 1.5 times
+    the 0.1 step 5 asks of every candidate), its fit gain is at least ``weak_min_gain`` (5: an amplitude
+    signal-to-noise ratio of about 2) and its residue vector is no copy of a stronger neighbour's
+    within ``neighbour_halfbands`` (10) of that neighbour's half-power half-bands (MAC with their span
+    below ``collinear_mac``, 0.9: Allemang 2003, above 0.9 two vectors are one shape); two reported
+    poles within each other's peak region whose residue vectors have a MAC of ``collinear_mac`` or more
+    are one mode.
+    """
 
     max_damping: float = option(0.2, metavar="ZETA", help="largest damping ratio of a mode")
     cluster_distance: float = option(0.02, metavar="D", help="clustering cut of |df|/f + 1 - MAC")
@@ -74,6 +85,20 @@ class AutoRule(Settings):
                              help="smallest ratio of the fit error near a mode without it to the error with it, "
                                   "where it lives (a pole fitting noise gains ~1-2)")
     min_coherence: float = option(0.5, metavar="C", help="smallest mean coherence near a mode, where it lives")
+    weak_min_orders: float = option(0.15, metavar="F",
+                                    help="a candidate failing only --min-contribution is kept as a mode weak at "
+                                         "the reference when its column spans this fraction of the longest "
+                                         "(1.5 times the 0.1 of --keep-fraction)")
+    weak_min_gain: float = option(5.0, metavar="G",
+                                  help="... and its fit gain is at least this (an amplitude signal-to-noise ratio "
+                                       "of about 2)")
+    collinear_mac: float = option(0.9, metavar="MAC",
+                                  help="two residue vectors with a MAC of this or more are one shape (Allemang "
+                                       "2003): a weak candidate copying a stronger neighbour is no mode, and two "
+                                       "reported poles within each other's peak region are one mode")
+    neighbour_halfbands: float = option(10.0, metavar="N",
+                                        help="a weak candidate is compared with the neighbours within this many "
+                                             "of their half-power half-bands")
 
     SECTION: ClassVar[str] = "fit"
     _KEYS: ClassVar[dict] = {"window": "modes_window"}
@@ -83,6 +108,7 @@ class AutoRule(Settings):
             "max_damping": (0.0, 1.0, False), "cluster_distance": (0.0, 1.0, False),
             "keep_fraction": (0.0, 1.0, False), "window": (0.0, 1.0, False),
             "min_mpc": (0.0, 1.0, True), "min_contribution": (0.0, 1.0, True), "min_coherence": (0.0, 1.0, True),
+            "weak_min_orders": (0.0, 1.0, False), "collinear_mac": (0.0, 1.0, False),
         }
         for name, (lo, hi, incl) in checks.items():
             key = self._KEYS.get(name, name)
@@ -90,10 +116,11 @@ class AutoRule(Settings):
             if not ((lo <= v if incl else lo < v) and v <= hi):
                 raise FitError(f"must lie in {'[' if incl else '('}{lo:g}, {hi:g}], got {v:g}", place=f"fit.{key}")
             object.__setattr__(self, name, v)
-        g = _finite("min_gain", self.min_gain)
-        if not g >= 1.0:
-            raise FitError(f"must be a number >= 1, got {g:g}", place="fit.min_gain")
-        object.__setattr__(self, "min_gain", g)
+        for name in ("min_gain", "weak_min_gain", "neighbour_halfbands"):
+            g = _finite(name, getattr(self, name))
+            if not g >= 1.0:
+                raise FitError(f"must be a number >= 1, got {g:g}", place=f"fit.{name}")
+            object.__setattr__(self, name, g)
         n = self.min_orders
         if isinstance(n, bool) or not isinstance(n, (int, float)) or int(n) != n or n < 1:
             raise FitError(f"must be a whole number >= 1, got {n}", place="fit.min_orders")
