@@ -1,9 +1,9 @@
 """The approximate method against the time-domain simulation on one racket.
 
-Both methods (:func:`impact.chain.predict` with ``method="approximate"`` and
-:func:`impact.timedomain.predict.predict_timedomain`) at the same points and under the
+Both methods (``"approximate"`` and ``"timedomain"`` of :data:`impact.chain.PREDICTORS`, through
+:func:`impact.chain.predict` with each method's own options) at the same points and under the
 same conditions: along the centreline, over a grid across the face, and at the
-named locations (centre, top, throat of :func:`impact.analysis.compare.location_points`).
+named locations (centre, top, throat of :func:`impact.points.location_points`).
 Compared quantities: contact time Tc, the vibration energy ratio E1/E0, e_r, e
 and V_B.
 
@@ -23,9 +23,8 @@ import numpy as np
 from impact.timedomain.quantities import QUANTITIES, SYMBOLS, quantity  # noqa: F401  (re-exported)
 from modalid.errors import InputError
 
-METHOD_NAMES = ("approximate", "timedomain")
-DEFAULT_CENTRELINE_POINTS = 41
-DEFAULT_GRID_STEP_M = 0.01
+from impact.defaults import DEFAULT_CENTERLINE_POINTS as DEFAULT_CENTRELINE_POINTS
+from impact.defaults import DEFAULT_METHODS_GRID_STEP_M as DEFAULT_GRID_STEP_M
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,7 +78,7 @@ class MethodComparison:
         """
         import pandas as pd
 
-        from impact.analysis.compare import LOCATIONS
+        from impact.points import LOCATIONS
         frames = []
         for set_name, preds in self.sets.items():
             a = preds["approximate"]
@@ -95,7 +94,7 @@ class MethodComparison:
 
     def summary(self) -> list[dict]:
         """Rows: at each named location and over the face grid (mean and largest |difference|)."""
-        from impact.analysis.compare import LOCATIONS
+        from impact.points import LOCATIONS
         rows = []
         for sym, label, unit, scale in QUANTITIES:
             a, t = self.values("locations", sym, "approximate"), self.values("locations", sym, "timedomain")
@@ -200,13 +199,11 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
     progress, workers
         Of the time-domain integration (:func:`impact.timedomain.predict.integrate_all`).
     """
-    from impact.racket import load_racket
-    from impact.chain import predict as predict_approx
-    from impact.analysis.compare import LOCATIONS, location_points
-    from impact.conditions import Conditions
-    from impact.points import centerline, face_grid
     from impact.analysis.histories import impact_histories
-    from impact.timedomain.predict import predict_timedomain
+    from impact.chain import predict
+    from impact.conditions import Conditions
+    from impact.points import LOCATIONS, centerline, face_grid, location_points
+    from impact.racket import load_racket
 
     model = load_racket(racket)
     cond = Conditions() if conditions is None else conditions
@@ -216,9 +213,8 @@ def compare_methods(racket, conditions=None, n_centreline=DEFAULT_CENTRELINE_POI
            "locations": np.array([location_points(props)[k] for k in LOCATIONS])}
     sets = {}
     for name, xy in pts.items():
-        sets[name] = {"approximate": predict_approx(model, xy, cond),
-                      "timedomain": predict_timedomain(model, xy, dataclasses.replace(cond, method="timedomain"),
-                                                       progress=progress, workers=workers)}
+        sets[name] = {"approximate": predict(model, xy, cond, method="approximate"),
+                      "timedomain": predict(model, xy, cond, method="timedomain", progress=progress, workers=workers)}
     rigid = model.modal is None or model.modal.n_modes == 0
     return MethodComparison(racket=model.name, conditions=cond, sets=sets, grid_step_m=float(grid_step_m),
                             rigid=rigid, properties=props, clamped=clamped_check(model),

@@ -12,6 +12,7 @@ import numpy as np
 
 from impact.timedomain.quantities import QUANTITIES, quantity
 from impact.views.plotting import axes, finish
+from modalid.outputs import FAST_PNG
 
 CM = 100.0
 STYLE = {"approximate": dict(color="tab:blue", ls="--", label="approximate (Kawazoe)"),
@@ -299,7 +300,7 @@ def write_histories(racket, points, conditions, directory, after_s=None, outs=No
                                           f"{1e3 * h['approximate_contact_time_s']:.2f} ms approximate")
             png = d / f"history_{k}.png"
             try:
-                fig.savefig(outs.add(png), format="png", dpi=110)
+                fig.savefig(outs.add(png), format="png", dpi=110, pil_kwargs=FAST_PNG)
             finally:
                 import matplotlib.pyplot as plt
                 plt.close(fig)

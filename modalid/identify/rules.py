@@ -1,7 +1,8 @@
 """The results of the stabilisation and selection stages (frozen dataclasses).
 
 Their settings, :class:`~modalid.settings.fit.Tolerances` and :class:`~modalid.settings.fit.AutoRule`,
-are declared with the fit settings (:mod:`modalid.settings.fit`) and re-exported here.
+are declared with the fit settings (:mod:`modalid.settings.fit`) and re-exported here; this module
+imports no numpy at import (``modalid fit --help`` reads the defaults).
 
 See :mod:`modalid.identify.stabilization` for the rule the settings belong to.
 """
@@ -9,8 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
-
-import numpy as np
 
 from modalid.settings.fit import AutoRule, Tolerances  # noqa: F401  (declared with the fit settings)
 from modalid.settings.names import STATUS  # noqa: F401
@@ -40,7 +39,9 @@ class Diagram:
     status: Any
     tolerances: Tolerances = field(default_factory=Tolerances)
 
-    def stable(self, levels=("s",)) -> np.ndarray:
+    def stable(self, levels=("s",)):
+        """Boolean (n,) mask of the poles whose status is in ``levels``."""
+        import numpy as np          # this module stays free of numpy at import: the fit's --help reads its defaults
         return np.isin(self.status, levels)
 
 
