@@ -39,8 +39,9 @@ import numpy as np
 
 from impact import contact, massprops, restitution, stability, swing, vibration
 from impact.result import COLUMNS, FLAG_WORDS, Prediction
-from modalid.laws import LAWS, contact_stiffness_root
-from modalid.laws import contact_stiffness as _laws_contact_stiffness
+from modalid.physics.contact import CLOSED_FORMS, contact_stiffness_root
+from modalid.physics.contact import contact_stiffness as _laws_contact_stiffness
+from modalid.physics.laws import LAWS
 
 # keep the per-model-point amplitudes (n, n_points, n_modes) when at most this many values
 MAX_POINT_AMPLITUDES = 2_000_000
@@ -53,12 +54,11 @@ def stiffness(law: str, params: dict, C) -> np.ndarray:
     """K_GB (R, n) for replica-wise parameters ``{name: (R, 1) or scalar}`` (Kawazoe, eqs. 1-2).
 
     Closed forms broadcast; a law without one is solved a replica at a time (its scalar
-    parameters over its points, :func:`modalid.laws.contact_stiffness_root`).
+    parameters over its points, :func:`modalid.physics.contact.contact_stiffness_root`).
     """
-    from modalid.laws import _CLOSED_FORMS
     C = np.asarray(C, dtype=float)
-    if law in _CLOSED_FORMS:
-        return _laws_contact_stiffness(law, params, C)
+    if law in CLOSED_FORMS:
+        return _laws_contact_stiffness(C, law, params)
     p = {k: np.asarray(v, dtype=float) for k, v in params.items()}
     if all(v.size == 1 for v in p.values()):
         return contact_stiffness_root(C, law, {k: float(v.ravel()[0]) for k, v in p.items()})
@@ -82,7 +82,7 @@ def kernel(*, m_r, v_r, v, ball_mass_kg, law, params, ball_law, ball_params, e_b
     ball_mass_kg : float
         m_B [kg].
     law : str
-        The string bed's restoring-force law (:data:`modalid.laws.LAWS`); ``params`` its
+        The string bed's restoring-force law (:data:`modalid.physics.laws.LAWS`); ``params`` its
         parameters, scalars or (R, 1) arrays (one row a replica).
     ball_law : str or None
         The ball's own law (splits the deformation), with ``ball_params`` as ``params``.

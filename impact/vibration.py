@@ -4,7 +4,7 @@ mode shapes at arbitrary face points (docs/equations.rst §5-7, seed eq. 3).
 Mode shapes at an impact point
 ------------------------------
 The identified shapes are known at the model's FACE points only; an impact
-anywhere on the face needs phi_jk in between.  :class:`FaceShapes` interpolates
+anywhere on the face needs phi_jk in between.  :class:`impact.shapes.FaceShapes` interpolates
 them with a **thin-plate-spline radial basis function** (scipy's
 ``RBFInterpolator``, kernel ``thin_plate_spline``, linear polynomial tail, no
 smoothing).  Why this one:
@@ -20,6 +20,10 @@ smoothing).  Why this one:
 * it is deterministic, parameter-free (no shape parameter to tune, unlike
   multiquadrics) and cheap: ~50 points give a 50 x 50 solve once, then
   one matrix product per batch of impact points.
+
+The predictions call it through :func:`face_shapes`, the one shape field of
+:mod:`impact.shapes`: this spline inside the face points, blended towards the
+rim into the same spline through every measured point, face and frame.
 
 Degenerate layouts: face points on one line (a centreline-only test) are
 interpolated along that line with a natural cubic spline (the 1-D polyharmonic
@@ -37,8 +41,6 @@ spaces": thin-plate splines.
 from __future__ import annotations
 
 import numpy as np
-
-from modalid.errors import InputError
 
 
 # --------------------------------------------------------------------------- spectrum and amplitudes
@@ -165,139 +167,18 @@ def vibration_energy(shape_at_impact, spectrum_n_s):
 
 # --------------------------------------------------------------------------- shapes at face points
 
-#: the most face points the shapes are interpolated from (a thin-plate spline is an n x n dense solve)
-MAX_FACE_POINTS = 5000
+# the face spline (FaceShapes) lives with the shape field in impact.shapes; re-exported here
+from impact.shapes import MAX_FACE_POINTS, FaceShapes, shape_field  # noqa: E402,F401
 
 
-class _Polyharmonic:
-    """Interpolating polyharmonic spline with a linear tail (no smoothing), over points of 1 or 2 dimensions.
+def face_shapes(modal):
+    """The shapes at impact points of a :class:`modalid.data.ModalModel`: its one shape field.
 
-    The interpolant of :class:`scipy.interpolate.RBFInterpolator` with ``degree=1`` and
-    ``smoothing=0`` (the same linear system, written here in NumPy so that a prediction
-    does not import scipy.interpolate: a third of its start-up).
-
-    Notes
-    -----
-    With kernel phi(r) = r^2 log r (``"thin_plate_spline"``) or r^3 (``"cubic"``),
-    the interpolant s(x) = sum_i w_i phi(|x - x_i|) + c_0 + c^T x solves
-
-    .. math:: \\begin{bmatrix} K & P \\\\ P^T & 0 \\end{bmatrix}
-              \\begin{bmatrix} w \\\\ c \\end{bmatrix} = \\begin{bmatrix} f \\\\ 0 \\end{bmatrix},
-              \\quad K_{ij} = \\phi(|x_i - x_j|),\\ P = [1, x]
-
-    (Duchon 1977; Wahba, *Spline Models for Observational Data*, 1990, ch. 2).  The
-    monomials are taken in coordinates shifted to the centre of the points and scaled
-    by their half-range, as SciPy does, for the conditioning.
+    :class:`impact.shapes.ShapeField` through every point of the model, face and frame: the
+    :class:`impact.shapes.FaceShapes` spline through the face points inside them (unchanged there), the
+    frame points towards the rim.  Called with points (n, 2) [m] like :class:`impact.shapes.FaceShapes`.
     """
-
-    def __init__(self, x, values, kernel):
-        self._x = np.asarray(x, dtype=float)
-        self._kernel = kernel
-        lo, hi = self._x.min(axis=0), self._x.max(axis=0)
-        self._shift = (lo + hi) / 2
-        scale = (hi - lo) / 2
-        self._scale = np.where(scale > 0, scale, 1.0)
-        n, p = len(self._x), self._x.shape[1] + 1
-        a = np.zeros((n + p, n + p))
-        a[:n, :n] = self._phi(self._x)
-        a[:n, n:] = self._poly(self._x)
-        a[n:, :n] = a[:n, n:].T
-        f = np.asarray(values, dtype=float).reshape(n, -1)
-        rhs = np.zeros((n + p, f.shape[1]))
-        rhs[:n] = f
-        coef = np.linalg.solve(a, rhs)
-        self._w, self._c = coef[:n], coef[n:]
-
-    def _poly(self, x):
-        return np.column_stack([np.ones(len(x)), (x - self._shift) / self._scale])
-
-    def _phi(self, x):
-        r2 = np.zeros((len(x), len(self._x)))
-        for k in range(x.shape[1]):
-            d = np.subtract.outer(x[:, k], self._x[:, k])
-            d *= d
-            r2 += d
-        if self._kernel == "cubic":
-            return r2 * np.sqrt(r2)
-        out = np.log(np.where(r2 > 0, r2, 1.0))       # r^2 log r = r^2 log(r^2) / 2, 0 at r = 0
-        out *= r2
-        out *= 0.5
-        return out
-
-    def __call__(self, x, chunk=20_000):
-        x = np.asarray(x, dtype=float)
-        out = np.empty((len(x), self._w.shape[1]))
-        for i in range(0, len(x), chunk):      # the (chunk, n) kernel matrix bounds the memory
-            xi = x[i:i + chunk]
-            out[i:i + chunk] = self._phi(xi) @ self._w + self._poly(xi) @ self._c
-        return out
-
-
-class FaceShapes:
-    """Mode shapes interpolated over the face from a modal model's face points.
-
-    Parameters
-    ----------
-    point_xy_m : array_like (n_face, 2)
-        Face point coordinates [m].
-    mode_shape : array_like (n_face, n_modes)
-        phi at those points [1/sqrt(kg)].
-
-    Call it with points (n, 2) [m] to get phi (n, n_modes).  See the module
-    docstring for the method and its degenerate cases.
-    """
-
-    def __init__(self, point_xy_m, mode_shape):
-        xy = np.asarray(point_xy_m, dtype=float).reshape(-1, 2)
-        if xy.shape[0] == 0:
-            raise InputError("the modal model has no face points to interpolate the mode shapes from",
-                             place="group /modal")
-        phi = np.asarray(mode_shape, dtype=float).reshape(xy.shape[0], -1)
-        if len(xy) > MAX_FACE_POINTS:      # work bounded before it starts: the spline is an n x n solve
-            raise InputError(f"{len(xy)} face points: the thin-plate spline through them is a {len(xy)} x "
-                             f"{len(xy)} solve, more than the {MAX_FACE_POINTS} points this toolkit interpolates "
-                             f"(a roving-hammer test has tens to a few hundred): thin the points table",
-                             place="group /modal")
-        d = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1)) + np.eye(len(xy))
-        if np.any(d < 1e-9):
-            i, j = np.argwhere(d < 1e-9)[0]
-            raise InputError(f"face points {i} and {j} have the same coordinates", place="group /modal")
-        self.n_modes = phi.shape[1]
-        self._xy, self._phi = xy, phi
-        self._mode = "constant"
-        if len(xy) >= 2:
-            c = xy.mean(axis=0)
-            _, sv, vt = np.linalg.svd(xy - c, full_matrices=False)
-            self._centre = c
-            self._dir = vt[0]
-            if len(xy) >= 3 and sv[1] > 1e-6 * sv[0]:
-                self._mode = "tps"
-                self._rbf = _Polyharmonic(xy, phi, "thin_plate_spline")
-            else:
-                self._mode = "line"
-                s = (xy - c) @ self._dir
-                # 1-D polyharmonic r^3 + linear tail = natural cubic spline
-                self._rbf = _Polyharmonic(s[:, None], phi, "cubic")
-
-    @property
-    def method(self) -> str:
-        """"tps" (thin-plate spline), "line" (1-D natural cubic spline) or "constant"."""
-        return self._mode
-
-    def __call__(self, xy_m) -> np.ndarray:
-        xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-        if self._mode == "constant" or len(xy) == 0:
-            return np.broadcast_to(self._phi[0], (len(xy), self.n_modes)).copy()
-        if self._mode == "tps":
-            return self._rbf(xy)
-        s = (xy - self._centre) @ self._dir
-        return self._rbf(s[:, None])
-
-
-def face_shapes(modal) -> FaceShapes:
-    """The :class:`FaceShapes` interpolator of a :class:`modalid.data.ModalModel`."""
-    mask = modal.face_mask
-    return FaceShapes(modal.point_xy_m[mask], modal.mode_shape[mask])
+    return shape_field(modal)
 
 
 def shapes_at(modal, props, xy_m) -> np.ndarray:
@@ -314,8 +195,9 @@ def shapes_at(modal, props, xy_m) -> np.ndarray:
 
     Notes
     -----
-    Thin-plate-spline interpolation of the face points (see the module
-    docstring); exact at the face points.
+    The one shape field (:func:`face_shapes`, :mod:`impact.shapes`): the
+    thin-plate spline through the face points inside them, every measured
+    point towards the rim; exact at every model point.
     """
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
     if modal is None:

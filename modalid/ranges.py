@@ -214,6 +214,12 @@ def check(key: str, value, *, file=None, place=None, error=InputError, warn: boo
     return v
 
 
+def _possible(r: Range, vals: np.ndarray) -> np.ndarray:
+    """:meth:`Range.is_possible` of every value at once."""
+    lo, hi = r.possible
+    return ((lo <= vals) if r.zero_ok else (lo < vals)) & (vals <= hi)
+
+
 def check_column(table, column: str, key: str | None = None, warn: bool = True, refuse: bool = True) -> None:
     """Check every cell of a numeric column of a :class:`modalid.io.table.Table` (line-numbered refusals).
 
@@ -226,17 +232,19 @@ def check_column(table, column: str, key: str | None = None, warn: bool = True, 
     if column not in table:
         return
     vals = np.asarray(table[column], dtype=float)
-    first_unusual, n_unusual = None, 0
     r = RANGES[key]
-    for i, v in enumerate(vals):
-        if not math.isfinite(v) or (v <= 0 and r.possible[0] >= 0):     # the reader's own sign check says it
-            continue
-        p = problem(key, v)
-        if p and (refuse or problem("structure_point_m", v)):
-            raise table.refuse(i, column, p if refuse else problem("structure_point_m", v))
-        if (warn or not refuse) and (p or unusual(key, v)):
-            n_unusual += 1
-            first_unusual = first_unusual if first_unusual is not None else i
+    with np.errstate(invalid="ignore"):
+        # the reader's own sign check names a non-positive value; NaN is an empty optional cell
+        seen = np.isfinite(vals) & ~((vals <= 0) & (r.possible[0] >= 0))
+        possible = _possible(r, vals)
+        usual = (r.usual[0] <= vals) & (vals <= r.usual[1])
+        hard = seen & ~possible if refuse else seen & ~possible & ~_possible(RANGES["structure_point_m"], vals)
+    if hard.any():       # checked for every cell at once: the first line that fails is named
+        i = int(np.argmax(hard))
+        raise table.refuse(i, column, problem(key, vals[i]) if refuse else problem("structure_point_m", vals[i]))
+    odd = seen & (~possible | ~usual) if (warn or not refuse) else np.zeros(vals.shape, bool)
+    n_unusual = int(odd.sum())
+    first_unusual = int(np.argmax(odd)) if n_unusual else None
     if n_unusual:
         p = problem(key, vals[first_unusual])
         v = vals[first_unusual]

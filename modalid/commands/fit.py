@@ -1,12 +1,19 @@
 """Fit modes to FRFs: poles, stabilisation, automatic selection, mass-normalised shapes.
 
-``modalid fit FRF.h5|FRF.uff [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
+``modalid fit FRF.h5|FRF.uff [RUN2 ...] [--points POINTS.csv] --band-hz FMIN FMAX [--max-order N]
 [--modes auto|F1,F2,...] [--method plscf|lsce] [--plots DIR] [--bootstrap N [--bootstrap-seed S]
 [--bootstrap-refit local|full]] -o MODES.h5``
 
 ``--bootstrap N`` refits N resamples of the accepted hits (or, without per-hit
 spectra, N draws from the covariance of the fit) and stores the replicas in
 /modal/replicas (:mod:`modalid.identify.bootstrap`, docs/uncertainty.rst).
+
+Several FRF files (runs: face and frame, two accelerometer positions, hammer
+and shaker) are fitted together (:mod:`modalid.frf.combine`): one set of poles
+for every FRF of every run, one set of shapes over the union of the points,
+scaled from every driving point, and the runs' agreement at the points they
+share is printed and stored (:mod:`modalid.identify.runs`,
+docs/identification_runs.rst).
 
 Writes a partial racket model file with the ``/modal`` group only (join it
 with ``modalid build --modes MODES.h5``) and prints the mode table (frequency,
@@ -34,8 +41,11 @@ from modalid.settings import BootstrapSettings, FitSettings, add_settings_argume
 
 
 def configure(p):
-    p.add_argument("frf", metavar="FRF.h5|FRF.uff", help="FRF set (from 'modalid frf') or a UFF file of FRFs (58)")
-    p.add_argument("--points", metavar="POINTS.csv", help="point table point,x_m,y_m,region (replaces the file's)")
+    p.add_argument("frf", metavar="FRF.h5|FRF.uff", nargs="+",
+                   help="FRF set (from 'modalid frf') or a UFF file of FRFs (58); several: runs fitted together "
+                        "(one set of poles and shapes)")
+    p.add_argument("--points", metavar="POINTS.csv",
+                   help="point table point,x_m,y_m,region (replaces the file's; every run's)")
     add_settings_arguments(p, FitSettings)          # every field of campaign.toml's [fit] (modalid.settings.fit)
     add_bootstrap_arguments(p)
     p.add_argument("--name", help="model name (default: the input file's stem)")
@@ -49,11 +59,36 @@ def add_bootstrap_arguments(p):
                            title="bootstrap (confidence intervals, docs/uncertainty.rst)")
 
 
+def load_runs(paths, points=None, flip_response_sign=False) -> list:
+    """The FRF sets of the files ``paths`` (:func:`modalid.io.lab.read_frf_input`), every FRF times -1 with
+    ``flip_response_sign``; a file given twice is refused."""
+    import dataclasses
+    from modalid.errors import InputError
+    from modalid.io.lab import read_frf_input
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    sets, seen = [], {}
+    for path in paths:
+        key = Path(path).resolve()
+        if key in seen:
+            raise InputError(f"given twice (as {seen[key]} and {path}): a run counts once", file=path)
+        seen[key] = path
+        s = read_frf_input(path, points)
+        if flip_response_sign:          # the FRFs and the per-hit responses the bootstrap resamples
+            spectra = s.spectra
+            if spectra is not None:
+                spectra = dataclasses.replace(spectra, response=-spectra.response)
+            s = dataclasses.replace(s, frf=-s.frf, spectra=spectra)
+        sets.append(s)
+    return sets
+
+
 def run(args):
+    import numpy as np
+
     from modalid.data import Provenance, RacketModel, Source
     from modalid.errors import ToolkitError
-    from modalid.identify.pipeline import identify
-    from modalid.io.lab import read_frf_input
+    from modalid.identify.bootstrap import bootstrap_modes
+    from modalid.identify.runs import identify_runs
     from modalid.model.file import write_model
 
     if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
@@ -61,39 +96,49 @@ def run(args):
         raise InputError(f"needs at least 2 replicas, got {args.bootstrap}", place="option --bootstrap")
     settings = FitSettings.from_args(args)
     boot_settings = BootstrapSettings.from_args(args)
-    frf_set = read_frf_input(args.frf, args.points)
-    try:
-        ident = identify(frf_set, settings)
+    sets = load_runs(args.frf, args.points, settings.flip_response_sign)
+    files = " + ".join(args.frf)
+    unflipped = settings.replace(flip_response_sign=False)        # load_runs flipped the sets
+    try:                # one file is fitted as it is; several are combined (docs/identification_runs.rst)
+        fitted = identify_runs(sets, unflipped, names=[str(p) for p in args.frf])
     except ToolkitError as exc:
-        raise as_option(exc).at(file=args.frf) from None
-    sources = [Source.of("frf", args.frf)] + ([Source.of("points", args.points)] if args.points else [])
+        raise as_option(exc).at(file=files) from None
+    ident = fitted.ident
+    sources = [Source.of("frf", p) for p in args.frf] + ([Source.of("points", args.points)] if args.points else [])
     boot = None
     if boot_settings:
-        from modalid.identify.bootstrap import bootstrap_modes
         try:
             boot = bootstrap_modes(ident, boot_settings)
         except ToolkitError as exc:
-            raise as_option(exc).at(file=args.frf) from None
-    prov_settings = dict(ident.settings)
+            raise as_option(exc).at(file=files) from None
+    prov_settings = dict(ident.settings, flip_response_sign=settings.flip_response_sign, **fitted.settings())
     if boot is not None:
         prov_settings["bootstrap"] = {**boot_settings.to_dict(), "n_replicas": boot.replicas.n_replicas,
                                       "source": boot.replicas.source}
-    model = RacketModel(name=args.name or Path(args.frf).stem,
-                        modal=ident.modal_model() if boot is None else boot.modal,
+    model = RacketModel(name=args.name or Path(args.frf[0]).stem,
+                        modal=fitted.modal_model(None if boot is None else boot.modal),
                         provenance=Provenance(sources=tuple(sources), settings=prov_settings,
-                                              fit_quality={"fit_error_mean": float(ident.fit_error.mean()),
-                                                           "fit_error_max": float(ident.fit_error.max())}),
+                                              fit_quality={"fit_error_mean": float(np.nanmean(ident.fit_error)),
+                                                           "fit_error_max": float(np.nanmax(ident.fit_error))}),
                         modal_replicas=None if boot is None else boot.replicas)
     if args.plots:
         from modalid.outputs import OutputSet
         from modalid.identify.plots import save_fit_plots
+        from modalid.identify.plots_html import plotly_available, write_stabilisation_html
         with OutputSet() as outs:
             written = save_fit_plots(ident, args.plots, outs)
+            if plotly_available():        # the interactive diagram: with the explore extra
+                page = Path(args.plots) / "stabilisation.html"
+                write_stabilisation_html(ident, outs.add(page))
+                written.append(page)
+            else:
+                print("note: stabilisation.html not written: it needs the plotly package "
+                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
             write_model(outs.add(args.output), model)     # one set with the plots: all or none
     else:
         written = []
         write_model(args.output, model)
-    print(ident.format_table())
+    print(fitted.format())
     if boot is not None:
         from modalid.identify.bootstrap import format_replicas
         print(format_replicas(model.modal, boot))

@@ -57,6 +57,8 @@ from modalid.errors import FitError, PhysicsWarning
 
 MIN_SHARE = 0.1
 MAX_ERROR = 0.1
+SIGNIFICANT = 3.0        # a row of a masked rank-one fit sees a mode beyond 3 sigma of a chi-square of noise
+VISIBLE = 1e-3           # ... and with an RMS of at least this fraction of the largest row's
 
 
 def modal_residues(residues, poles):
@@ -82,6 +84,9 @@ class RealModes:
     driving_share : ndarray (n_driving, n_modes)   q_dk of each driving point [-]
     driving_error : ndarray (n_driving, n_modes)   relative standard error of Re r_ddk [-] (nan: unknown)
     driving_residue : ndarray (n_driving, n_modes)  Re r_ddk of the rank-one fit [1/kg]
+    undetermined : ndarray of bool (n_points, n_modes)  the point's value rests only on FRFs whose other
+                   point sits near a node of the mode (several runs with an incomplete matrix: set to 0,
+                   :func:`rank_one`); all False for a complete matrix
     """
 
     point_id: tuple
@@ -95,10 +100,11 @@ class RealModes:
     driving_share: Any = None
     driving_error: Any = None
     driving_residue: Any = None
+    undetermined: Any = None
 
 
 def real_shapes(residues, poles, output_point_id, input_point_id, driving_points=None, residue_stderr=None,
-                min_share=MIN_SHARE, max_error=MAX_ERROR, warn=True) -> RealModes:
+                min_share=MIN_SHARE, max_error=MAX_ERROR, warn=True, measured=None) -> RealModes:
     """Real (mass-normalised when possible) shapes from complex residues.
 
     Parameters
@@ -114,6 +120,10 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         Reliability of a driving point (module notes).
     warn : bool
         Warn (PhysicsWarning) about wrong-sign and unreliable scaling.
+    measured : ndarray of bool (n_outputs, n_inputs), optional
+        The FRFs measured (several runs combined; None: all): the rank-one
+        approximation is fitted to the measured residues only
+        (:func:`rank_one`), and a driving point needs its own FRF measured.
 
     Returns
     -------
@@ -124,11 +134,15 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     lam = np.asarray(poles, dtype=complex)
     r = modal_residues(residues, lam)
     n_o, n_i, m = r.shape
+    mask = None if measured is None or np.all(measured) else np.asarray(measured, dtype=bool)
+
+    def has_own_frf(p):
+        return mask is None or bool(mask[outs.index(p), ins.index(p)])
     if driving_points is None:
-        driving = [p for p in outs if p in ins]
+        driving = [p for p in outs if p in ins and has_own_frf(p)]
     else:
         driving = [str(p) for p in driving_points]
-        bad = [p for p in driving if p not in outs or p not in ins]
+        bad = [p for p in driving if p not in outs or p not in ins or not has_own_frf(p)]
         if bad:
             raise FitError(f"point {bad[0]!r} is not both an output and an input, so it is no driving point",
                            place="fit.driving_point")
@@ -146,9 +160,12 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
     scaled = np.zeros(m, dtype=bool)
     reliable = np.zeros(m, dtype=bool)
     used = []
+    undetermined = np.zeros((len(points), m), dtype=bool)
     for k in range(m):
-        U, S, Vt = np.linalg.svd(r[:, :, k].real, full_matrices=False)
-        u, v, sig = U[:, 0], Vt[0], S[0]
+        noise = None
+        if mask is not None and residue_stderr is not None:     # se of Re r = 2 w_d se(Im A)
+            noise = np.maximum(2 * abs(lam[k].imag) * np.asarray(residue_stderr)[:, :, k].imag, 1e-300)
+        u, v, sig, und_u, und_v = rank_one(r[:, :, k].real, mask, noise=noise, full=True)
         if nd:
             share[:, k] = np.abs(u[oi] * v[ii]) / max(np.max(np.abs(u)) * np.max(np.abs(v)), 1e-300)
             rdd[:, k] = sig * u[oi] * v[ii]
@@ -170,10 +187,14 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
         vals = {}
         if nd or len(ins) < len(outs):
             for j, p in enumerate(outs):
-                vals.setdefault(p, []).append(psi[j])
+                vals.setdefault(p, []).append((psi[j], und_u[j]))
         if nd or len(ins) >= len(outs):
             for j, p in enumerate(ins):
-                vals.setdefault(p, []).append(lv[j])
+                vals.setdefault(p, []).append((lv[j], und_v[j]))
+        for n, p in enumerate(points):          # the determined values of a point, where it has any
+            known = [x for x, und in vals[p] if not und]
+            undetermined[n, k] = not known
+            vals[p] = known or [x for x, _ in vals[p]]
         col = np.array([np.mean(vals[p]) for p in points])
         if col[np.argmax(np.abs(col))] < 0:
             col = -col
@@ -181,10 +202,85 @@ def real_shapes(residues, poles, output_point_id, input_point_id, driving_points
             col = col / np.max(np.abs(col))
         shape[:, k] = col
     rm = RealModes(tuple(points), shape, bool(nd) and bool(scaled.all()), tuple(driving), r, scaled,
-                   reliable if nd else np.zeros(m, dtype=bool), tuple(used), share, err, rdd)
+                   reliable if nd else np.zeros(m, dtype=bool), tuple(used), share, err, rdd, undetermined)
     if warn and nd:
         _warn(rm, lam)
     return rm
+
+
+def rank_one(a, mask=None, noise=None, iterations=2000, tol=1e-9, full=False):
+    """Best rank-one approximation ``sigma u v^T`` of a real matrix (u, v unit vectors), of its entries in ``mask``.
+
+    Without a mask (or with every entry in it): the leading singular triplet.
+    With a mask (several runs, an incomplete matrix): alternating least
+    squares over the masked entries, started from the leading singular vectors
+    of the matrix with the unmasked entries 0, after a test of what the data
+    determine.  A row *sees* the component when its entries stand out of their
+    noise, ``chi2_o = sum_i (a_oi / s_oi)^2 > n_o + 3 sqrt(2 n_o)`` (the 3-sigma
+    bound of a chi-square of ``n_o`` entries of pure noise), and its RMS is at
+    least ``VISIBLE`` (1e-3) of the largest row's (noise-free data: the
+    standard errors are those of round-off and leakage), a column likewise;
+    a column none of whose measured rows sees it (a point measured only against
+    references on a node of the mode: its value would be a ratio of noises) is
+    undetermined and set to 0, a row likewise; the others are fitted on the
+    entries between determined rows and columns.  ``noise`` is the standard
+    error ``s_oi`` of each entry (a matrix, or one value; None: the RMS misfit of
+    the plain fit over its degrees of freedom ``n_masked - (n_rows + n_columns - 1)``).
+
+    Returns
+    -------
+    (u, v, sigma), and with ``full`` also (undetermined_u, undetermined_v) bool arrays
+    """
+    a = np.asarray(a, dtype=float)
+    U, S, Vt = np.linalg.svd(np.where(mask, a, 0.0) if mask is not None else a, full_matrices=False)
+    u, v, sig = U[:, 0], Vt[0], S[0]
+    und_u, und_v = np.zeros(u.size, bool), np.zeros(v.size, bool)
+    if mask is None or np.all(mask):
+        return (u, v, sig) + ((und_u, und_v) if full else ())
+    mask = np.asarray(mask, dtype=bool)
+    if noise is None:
+        u0, v0, s0 = _masked_als(a, mask, u * np.sqrt(sig), v * np.sqrt(sig), iterations, tol)
+        dof = int(mask.sum()) - (a.shape[0] + a.shape[1] - 1)
+        res = float(np.sum(np.where(mask, a - s0 * np.outer(u0, v0), 0.0) ** 2))
+        noise = np.sqrt(res / dof) if dof > 0 else 0.0
+    se = np.broadcast_to(np.asarray(noise, dtype=float), a.shape)
+    if np.all(se > 0):
+        z2 = np.where(mask, (a / se) ** 2, 0.0)
+        n_row, n_col = mask.sum(axis=1), mask.sum(axis=0)
+        a2 = np.where(mask, a, 0.0) ** 2
+        rms_row, rms_col = np.sqrt(a2.sum(axis=1) / n_row), np.sqrt(a2.sum(axis=0) / n_col)
+        sees_row = ((z2.sum(axis=1) > n_row + SIGNIFICANT * np.sqrt(2 * n_row))
+                    & (rms_row >= VISIBLE * rms_row.max()))
+        sees_col = ((z2.sum(axis=0) > n_col + SIGNIFICANT * np.sqrt(2 * n_col))
+                    & (rms_col >= VISIBLE * rms_col.max()))
+        und_v = ~(mask & sees_row[:, None]).any(axis=0)
+        und_u = ~(mask & sees_col[None, :]).any(axis=1)
+        if und_u.all() or und_v.all():              # nothing stands out: no component is singled out
+            und_u, und_v = np.zeros(u.size, bool), np.zeros(v.size, bool)
+    keep = mask & ~und_u[:, None] & ~und_v[None, :]
+    u, v, sig = _masked_als(a, keep, u * np.sqrt(sig), v * np.sqrt(sig), iterations, tol)
+    u, v = np.where(und_u, 0.0, u), np.where(und_v, 0.0, v)        # undetermined: 0, not a ratio of noises
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    out = (U[:, 0], Vt[0], 0.0) if nu == 0 or nv == 0 else (u / nu, v / nv, float(sig * nu * nv))
+    return out + ((und_u, und_v) if full else ())
+
+
+def _masked_als(a, mask, u, v, iterations, tol):
+    """Alternating least squares of ``u v^T`` on the entries in ``mask`` -> (u, v unit vectors, sigma)."""
+    m = mask.astype(float)
+    am = np.where(mask, a, 0.0)
+    prev, total = np.inf, float(np.sum(am ** 2))
+    for _ in range(iterations):
+        v = (am.T @ u) / np.maximum(m.T @ (u * u), 1e-300)
+        u = (am @ v) / np.maximum(m @ (v * v), 1e-300)
+        res = float(np.sum((am - m * np.outer(u, v)) ** 2))
+        if res <= 1e-30 * total or prev - res <= tol * res:
+            break
+        prev = res
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    if nu == 0 or nv == 0:
+        return u, v, 0.0
+    return u / nu, v / nv, float(nu * nv)
 
 
 def _hz(lam, ks):

@@ -15,6 +15,8 @@ Schema ``frf-set``, version 2 (docs/schemas.rst)::
           hit_row (n_used) row of the hit in the hit log, input_index (n_used),
           measured (n_used, n_outputs), force (n_freq, n_used) complex,
           response (n_freq, n_used, n_outputs) complex
+    measured (n_outputs, n_inputs) (optional) 1 where the FRF was measured; only written when some
+          FRF of the matrix was not (several runs combined, :mod:`modalid.frf.combine`)
 
 Version 2 only adds the optional ``hits/spectra`` group (:class:`HitSpectra`),
 from which ``modalid fit --bootstrap`` re-estimates the FRFs of a resample of
@@ -75,6 +77,8 @@ def write_frf_set(path, s: FrfSet) -> Path:
             _num_ds(h, "accepted", s.hits.accepted, "1")
             _text_ds(h, "reason", s.hits.reason)
             _num_ds(h, "n_averaged", s.n_averaged, "1")
+            if s.measured is not None:
+                _num_ds(f, "measured", np.asarray(s.measured, dtype=np.int8), "1")
             if s.spectra is not None:
                 from modalid.io.records import RESPONSE_UNITS
                 resp_unit = {"receptance": RESPONSE_UNITS["displacement"], "mobility": RESPONSE_UNITS["velocity"],
@@ -133,7 +137,8 @@ def read_frf_set(path) -> FrfSet:
                           estimator=attr("estimator", "H1"),
                           exponential_window_tau_s=float(attr("exponential_window_tau_s", 0.0)),
                           hits=hits, n_averaged=n_avg, spectra=spectra,
-                          measured_direction=str(attr("measured_direction", "none")))
+                          measured_direction=str(attr("measured_direction", "none")),
+                          measured=f["measured"][()].astype(bool) if "measured" in f else None)
         except ValidationError as exc:
             raise SchemaError(exc.problem, file=path, place=exc.place) from None
         except (KeyError, ValueError, TypeError, OSError) as exc:

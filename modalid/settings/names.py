@@ -1,7 +1,7 @@
 """The names of every choice a stage's settings offer (light: no numerical import).
 
-The registries themselves live with the numerics (:data:`modalid.laws.LAWS`,
-:data:`modalid.laws.DAMPINGS`, :data:`modalid.identify.poles.ESTIMATORS`, ...);
+The registries themselves live with the numerics (:data:`modalid.physics.laws.LAWS`,
+:data:`modalid.physics.laws.DAMPINGS`, :data:`modalid.identify.poles.ESTIMATORS`, ...);
 they import these tuples, or are checked against them (``tests``), so that the
 command line and ``campaign.toml`` offer exactly what the library can do while
 ``modalid --help`` imports neither numpy nor a stage.
@@ -14,9 +14,9 @@ ESTIMATORS = ("H1", "H2", "Hv")
 POLE_METHODS = ("plscf", "lsce")
 #: statuses of a pole in the stabilisation diagram (:mod:`modalid.identify.stabilization`)
 STATUS = ("o", "f", "d", "v", "s")
-#: restoring-force laws, the keys of :data:`modalid.laws.LAWS`
+#: restoring-force laws, the keys of :data:`modalid.physics.laws.LAWS`
 ELASTIC_LAWS = ("exponential", "power")
-#: hysteresis laws of the time domain's dynamic law, the keys of :data:`modalid.laws.DAMPINGS`
+#: hysteresis laws of the time domain's dynamic law, the keys of :data:`modalid.physics.laws.DAMPINGS`
 DAMPING_LAWS = ("hunt_crossley", "kelvin_voigt", "power", "hunt_crossley_rate", "hunt_crossley_force")
 #: e_BG against speed (:func:`modalid.stringbed.core.fit_e_bg`)
 E_BG_MODELS = ("constant", "linear")

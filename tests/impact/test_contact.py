@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from tests.support.impact_models import default_stringbed  # noqa: E402
 
 from impact import contact  # noqa: E402
-from modalid.laws import LAWS  # noqa: E402
+from modalid.physics.laws import LAWS  # noqa: E402
 
 M_B = 0.057
 

@@ -152,7 +152,7 @@ def test_defaults_of_the_settings_are_the_library_defaults():
 def test_the_choices_are_the_registries_keys():
     from modalid.frf import estimate
     from modalid.identify import bootstrap as mboot, poles
-    from modalid.laws import DAMPINGS, LAWS
+    from modalid.physics.laws import DAMPINGS, LAWS
     from modalid.stringbed import bootstrap as sboot
     from modalid.stringbed.core import fit_e_bg
     assert tuple(LAWS) == names.ELASTIC_LAWS
