@@ -10,7 +10,8 @@ The rules, strict so that new options (settings objects, new commands) keep to t
   no numpy, scipy, h5py, pandas, matplotlib or tqdm, no command module other than the one
   asked for, and no numerical module of the toolkit (only the light command layer:
   ``modalid.{cli,cliutil,errors,inputs,outputs}``, the ``commands`` packages, and the
-  import-free vocabularies ``modalid.identify.{defaults,rules,threads}``,
+  import-free vocabularies ``modalid.identify.{defaults,rules,threads}`` and the settings
+  types ``modalid.settings.*``,
   ``impact.{conditions,defaults}``).  A default an option shows must therefore live in a
   module without numerical imports.
 * A centreline prediction (``impact predict RACKET.h5 --centerline -o P.csv``) imports the
@@ -50,7 +51,8 @@ HEAVY = ("numpy", "scipy", "h5py", "pandas", "matplotlib", "tqdm", "pyarrow", "d
 #: the toolkit's modules --help may import (every other modalid.* / impact.* module is a stage)
 LIGHT = {"modalid", "modalid.cli", "modalid.cliutil", "modalid.errors", "modalid.inputs", "modalid.outputs",
          "modalid.commands", "modalid.identify", "modalid.identify.defaults", "modalid.identify.rules",
-         "modalid.identify.threads",
+         "modalid.identify.threads", "modalid.settings", "modalid.settings.base", "modalid.settings.names",
+         "modalid.settings.fit", "modalid.settings.frf", "modalid.settings.stringbed", "modalid.settings.bootstrap",
          "impact", "impact.cli", "impact.commands", "impact.commands.options", "impact.conditions",
          "impact.defaults"}
 

@@ -34,7 +34,7 @@ from modalid.frf.hits import CheckSettings, check_hits, find_pulse
 from modalid.io.records import FRF_KIND_OF_RESPONSE, Hit
 from modalid.frf.windows import exponential_window, force_window, validate_window_settings
 
-ESTIMATORS = ("H1", "H2", "Hv")
+from modalid.settings.names import ESTIMATORS  # noqa: E402
 
 
 # --------------------------------------------------------------------------- pure estimators
@@ -124,7 +124,7 @@ def frf_set_from_hits(hits: Sequence[Hit], points, *, estimator: str = "H1", for
                 at all, an incomplete FRF matrix, a point without coordinates.
     """
     if estimator not in ESTIMATORS:
-        raise InputError(f"must be one of {', '.join(ESTIMATORS)}, got {estimator!r}", place="option --estimator")
+        raise InputError(f"must be one of {', '.join(ESTIMATORS)}, got {estimator!r}", place="frf.estimator")
     hits = list(hits)
     axes = _check_one_axis(hits)
     h0 = hits[0]

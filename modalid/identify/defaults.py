@@ -5,7 +5,4 @@
 """
 from __future__ import annotations
 
-#: highest model order in pole pairs (as sdypy-EMA's pol_order_high)
-DEFAULT_MAX_ORDER = 100
-#: fraction by which the pole fit widens the band each side (modes just outside are fitted, not reported)
-DEFAULT_EDGE_MARGIN = 0.15
+from modalid.settings.fit import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER  # noqa: F401  (declared with the fit settings)

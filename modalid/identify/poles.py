@@ -74,7 +74,7 @@ from modalid.identify.poleset import (PoleSet, _degrees, _disable, _exp_sums, _k
                                       _uniform_step, band_lines)
 from modalid.identify.roots import aberth_roots  # noqa: F401  (re-exported)
 
-METHODS = ("plscf", "lsce")
+from modalid.settings.names import POLE_METHODS as METHODS  # noqa: E402  (the keys of ESTIMATORS: tested)
 
 
 # --------------------------------------------------------------------------- LSCE
@@ -103,7 +103,7 @@ def lsce_poles(frequency_hz, frf, band_hz, max_order=50, progress=None) -> PoleS
     q_max = 2 * int(max_order)
     n_rows = n_t - q_max - 1
     if n_rows < 2 * q_max:
-        raise FitError(f"band holds {nf} lines, too few for LSCE order {max_order}", place="option --max-order")
+        raise FitError(f"band holds {nf} lines, too few for LSCE order {max_order}", place="fit.max_order")
     # C[a, b] = sum_o sum_{t < n_rows} h(t + a) h(t + b); first row by FFT correlation
     nfft = 1 << int(math.ceil(math.log2(n_t + q_max + 1)))
     Fh = np.fft.rfft(h, n=nfft, axis=-1)
@@ -156,7 +156,7 @@ def estimate_poles(method, frequency_hz, frf, band_hz, max_order=50, progress=No
     try:
         fn = ESTIMATORS[method]
     except KeyError:
-        raise FitError(f"unknown method {method!r}; known: {', '.join(ESTIMATORS)}", place="option --method") from None
+        raise FitError(f"unknown method {method!r}; known: {', '.join(ESTIMATORS)}", place="fit.method") from None
     if measured is None or np.all(measured):
         return fn(frequency_hz, frf, band_hz, max_order=max_order, progress=progress)
     mask = np.asarray(measured, dtype=bool)

@@ -149,7 +149,7 @@ def identify_runs(frf_sets, band_hz, names=None, **identify_kw) -> RunsFit:
     Parameters
     ----------
     frf_sets : sequence of FrfSet        the runs
-    band_hz : (float, float)             band [Hz]
+    band_hz : FitSettings or (float, float)  the fit's settings (then no keywords), or the band [Hz]
     names : sequence of str, optional    the runs' files (bookkeeping, refusals, provenance)
 
     Returns
@@ -160,7 +160,8 @@ def identify_runs(frf_sets, band_hz, names=None, **identify_kw) -> RunsFit:
     from modalid.identify.pipeline import identify
     combined = combine_runs(frf_sets, names)
     ident = identify(combined.frf_set, band_hz, **identify_kw)
-    threads = identify_kw.get("blas_threads_n", DEFAULT_BLAS_THREADS)
+    threads = (band_hz.threads if hasattr(band_hz, "threads")          # FitSettings (modalid.settings)
+               else identify_kw.get("blas_threads_n", DEFAULT_BLAS_THREADS))
     agreement = run_agreement(ident, combined, blas_threads_n=threads) if len(combined.runs) > 1 else None
     return RunsFit(ident, combined, agreement)
 

@@ -83,8 +83,7 @@ from modalid.physics.clamped import DEFAULT_STEPS, integrate_clamped
 from modalid.physics.laws import DAMPINGS, LAWS
 from modalid.stringbed.dynamic_problem import Family, Problem, covariance, evenly_by_speed, starts, step_sizes
 
-ELASTIC_LAWS = ("exponential", "power")
-DAMPING_LAWS = ("hunt_crossley", "kelvin_voigt", "power", "hunt_crossley_rate", "hunt_crossley_force")
+from modalid.settings.names import DAMPING_LAWS, ELASTIC_LAWS  # noqa: E402,F401  (the keys of LAWS, DAMPINGS: tested)
 #: starting residual scales: e_BG [-], contact time [relative], static force [fraction of the largest]
 SIGMA_START = (0.01, 0.01, 0.02)
 #: floors of the residual scales (noise-free tests)

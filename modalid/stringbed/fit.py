@@ -56,7 +56,7 @@ from modalid.stringbed.core import (  # noqa: F401  (re-exported: the public str
 from modalid.stringbed.default import default_stringbed  # noqa: F401
 from modalid.stringbed.dynamic import DAMPING_LAWS, ELASTIC_LAWS, DynamicFit, fit_dynamic_law
 
-LAW_SOURCES = ("auto", "dynamic", "static", "combined")
+from modalid.settings.names import LAW_SOURCES  # noqa: E402,F401
 #: disagreement (in equivalent normal sigmas) above which a PhysicsWarning is given
 DISAGREEMENT_SIGMA = 3.0
 
@@ -240,7 +240,7 @@ def identify_stringbed(cor: CorTests, static: StaticTests | None = None, *, ball
     if law_source not in LAW_SOURCES:
         raise FitError(f"unknown law source {law_source!r}; known: {', '.join(LAW_SOURCES)}")
     if not (math.isfinite(ball_mass_kg) and ball_mass_kg > 0):
-        raise InputError(f"ball mass must be positive, got {ball_mass_kg}", place="--ball-mass-kg")
+        raise InputError(f"ball mass must be positive, got {ball_mass_kg}", place="stringbed.ball_mass_kg")
     m = float(ball_mass_kg)
     efit, excluded, outliers = _e_bg_step(cor, e_bg_model, exclude_outliers)
     ct = _contact_time_step(cor, law, m, law_source, exclude_outliers)

@@ -15,6 +15,7 @@ from modalid.data import FrfSet
 from modalid.identify.evidence import mode_evidence
 from modalid.identify.metrics import mac
 from modalid.identify.pipeline import identify
+from modalid.settings import FitSettings
 from modalid.identify.residues import lsfd
 from modalid.identify.rules import AutoRule
 from modalid.identify.support import span_mac
@@ -28,7 +29,7 @@ BAND = (60.0, 1150.0)
 def fit(s, band=BAND, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")          # the weak mode's scaling is flagged uncertain
-        return identify(s, band, progress=False, **kw)
+        return identify(s, FitSettings(band_hz=band, **kw), progress=False)
 
 
 def weak_torsion_set(y_ref, noise, f_b2=424.0):
