@@ -167,3 +167,28 @@ def test_low_floors_import_no_stage(floor):
     top = max(i for i, (f, _) in enumerate(FLOORS) if f == floor)
     bad = [f"{a} -> {b}" for a, t in g.items() if floor_of(a) <= top for b, _ in t if floor_of(b) > top]
     assert not bad, bad
+
+
+def test_modules_and_functions_small_enough_to_read():
+    """No module over 800 lines, no function over 100 (docs/layout.rst)."""
+    big_modules, big_functions = [], []
+    for name, path in modules().items():
+        text = path.read_text()
+        n = len(text.splitlines())
+        if n > 800:
+            big_modules.append(f"{path.relative_to(REPO)} ({n} lines)")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                if length > 100:
+                    big_functions.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} ({length} lines)")
+    assert not big_modules and not big_functions, big_modules + big_functions
+
+
+def test_tests_import_their_support_normally():
+    """tests/ is a package: no test edits sys.path to reach its helpers."""
+    edits = [f"{p.relative_to(REPO)}:{i}" for p in sorted((REPO / "tests").rglob("*.py"))
+             if "data" not in p.relative_to(REPO).parts
+             for i, line in enumerate(p.read_text().splitlines(), 1) if "sys.path" in line and "sys.path" != line.strip()
+             and not line.lstrip().startswith("#") and p.name != "test_layering.py"]
+    assert not edits, edits

@@ -243,8 +243,6 @@ def bootstrap_modes(ident, n_replicas, *, seed: int = 0, refit: str = "local", s
         Fewer than 2 replicas, an unknown refit, a full refit without
         ``identify_fn``.
     """
-    from tqdm import tqdm
-
     n_replicas, seed, refit, identify_fn = _arguments(ident, n_replicas, seed, refit, identify_fn)
     rng = np.random.default_rng(seed)
     spec = FitSpec.of(ident)
@@ -292,37 +290,10 @@ def bootstrap_modes(ident, n_replicas, *, seed: int = 0, refit: str = "local", s
             Hr = Hrep[rows] * to_kind
             return Hr, np.ones(Hr.shape)
         Hc = H0
-    # the centre: the same refit of the measured data
-    if refit == "local":
-        fc, zc, pc, okc, _ = _local(spec, f_band, _accelerance(f_band, Hc, s.frf_kind), phi0, band, 1.0)
-        if not okc[0].all():
-            bad = ", ".join(f"{f0[k]:.2f}" for k in np.flatnonzero(~okc[0]))
-            raise FitError(f"the local refit of the measured FRFs loses the mode(s) at {bad} Hz (a pole without "
-                           f"damping or outside the band); use --bootstrap-refit full", place="bootstrap.replicas")
-        fc, zc, pc = fc[0], zc[0], pc[0]
-        extras = {**nominal.extras, "plscf_natural_frequency_hz": (f0, "Hz"),
-                  "plscf_damping_ratio": (nominal.damping_ratio, "1")}
-        nominal = dataclasses.replace(nominal, natural_frequency_hz=fc, damping_ratio=zc, mode_shape=pc,
-                                      extras=extras)
-        f0, phi0 = fc, pc
-        settings["nominal"] = "local refit of the measured FRFs (pLSCF/LSFD values in extras plscf_*)"
-    else:
-        fc, zc, pc = f0.copy(), nominal.damping_ratio.copy(), phi0.copy()
-        settings["nominal"] = "the identification's own"
-    fr = np.full((R, nominal.n_modes), np.nan)
-    zr, ok = fr.copy(), np.zeros(fr.shape, bool)
-    phi = np.full((R,) + phi0.shape, np.nan)
-    if refit == "local":
-        step = max(1, min(R, BATCH_VALUES // max(1, f_band.size * s.frf.shape[1] * s.frf.shape[2])))
-        chunks = [np.arange(a, min(a + step, R)) for a in range(0, R, step)]
-        for rows in tqdm(chunks, desc=f"bootstrap ({R} replicas)", unit="chunk",
-                         disable=None if progress is None else not progress, leave=False):
-            H, _ = replicas_of(rows)
-            f, z, p, o, _ = _local(spec, f_band, _accelerance(f_band, H, s.frf_kind), phi0, band, max_damping)
-            fr[rows], zr[rows], phi[rows], ok[rows] = f, z, p, o
-    else:
-        H, coh = replicas_of(np.arange(R))
-        fr, zr, phi, ok = _full(spec, f_band, H, coh, nominal, identify_fn, progress)
+    fc, zc, pc, nominal = _centre(spec, f_band, _accelerance(f_band, Hc, s.frf_kind), nominal, band, refit, settings)
+    f0, phi0 = nominal.natural_frequency_hz, np.asarray(nominal.mode_shape)
+    fr, zr, phi, ok = _replica_fits(spec, f_band, s, replicas_of, R, nominal, band, max_damping, refit, identify_fn,
+                                    progress)
     ok, macs = _check_distance(f0, phi0, np.where(ok, fr, f0[None]), np.where(ok[:, None, :], phi, phi0[None]), ok)
     fr = np.where(ok, fr, np.nan)
     zr = np.where(ok, zr, np.nan)
@@ -331,6 +302,49 @@ def bootstrap_modes(ident, n_replicas, *, seed: int = 0, refit: str = "local", s
                          mac=np.where(ok, macs, np.nan), center_natural_frequency_hz=fc, center_damping_ratio=zc,
                          source=source, refit=refit, seed=seed, settings=settings)
     return ModalBootstrap(reps, nominal, n_hits, n_strata, fixed)
+
+
+def _centre(spec, f_band, Hc_acc, nominal, band, refit, settings):
+    """The interval's centre: the local refit of the measured FRFs (``refit="local"``) or the identification's own.
+
+    Returns (frequency, damping, shapes, the nominal modal model with the centre in it).
+    """
+    f0, phi0 = nominal.natural_frequency_hz, np.asarray(nominal.mode_shape)
+    if refit != "local":
+        settings["nominal"] = "the identification's own"
+        return f0.copy(), nominal.damping_ratio.copy(), phi0.copy(), nominal
+    fc, zc, pc, okc, _ = _local(spec, f_band, Hc_acc, phi0, band, 1.0)
+    if not okc[0].all():
+        bad = ", ".join(f"{f0[k]:.2f}" for k in np.flatnonzero(~okc[0]))
+        raise FitError(f"the local refit of the measured FRFs loses the mode(s) at {bad} Hz (a pole without "
+                       f"damping or outside the band); use --bootstrap-refit full", place="bootstrap.replicas")
+    fc, zc, pc = fc[0], zc[0], pc[0]
+    extras = {**nominal.extras, "plscf_natural_frequency_hz": (f0, "Hz"),
+              "plscf_damping_ratio": (nominal.damping_ratio, "1")}
+    nominal = dataclasses.replace(nominal, natural_frequency_hz=fc, damping_ratio=zc, mode_shape=pc, extras=extras)
+    settings["nominal"] = "local refit of the measured FRFs (pLSCF/LSFD values in extras plscf_*)"
+    return fc, zc, pc, nominal
+
+
+def _replica_fits(spec, f_band, s, replicas_of, R, nominal, band, max_damping, refit, identify_fn, progress):
+    """Frequencies, dampings, shapes and the matched mask of every replica (R, ...), local or full refits."""
+    from tqdm import tqdm
+
+    phi0 = np.asarray(nominal.mode_shape)
+    if refit != "local":
+        H, coh = replicas_of(np.arange(R))
+        return _full(spec, f_band, H, coh, nominal, identify_fn, progress)
+    fr = np.full((R, nominal.n_modes), np.nan)
+    zr, ok = fr.copy(), np.zeros(fr.shape, bool)
+    phi = np.full((R,) + phi0.shape, np.nan)
+    step = max(1, min(R, BATCH_VALUES // max(1, f_band.size * s.frf.shape[1] * s.frf.shape[2])))
+    chunks = [np.arange(a, min(a + step, R)) for a in range(0, R, step)]
+    for rows in tqdm(chunks, desc=f"bootstrap ({R} replicas)", unit="chunk",
+                     disable=None if progress is None else not progress, leave=False):
+        H, _ = replicas_of(rows)
+        f, z, p, o, _ = _local(spec, f_band, _accelerance(f_band, H, s.frf_kind), phi0, band, max_damping)
+        fr[rows], zr[rows], phi[rows], ok[rows] = f, z, p, o
+    return fr, zr, phi, ok
 
 
 # --------------------------------------------------------------------------- reporting

@@ -270,6 +270,35 @@ def _stage(exc: ToolkitError, file, config_file=None) -> ToolkitError:
     return exc if exc.file else exc.at(file=file)
 
 
+def _provenance(cfg, boot, ident, sb, frf, frf_set):
+    """The campaign model's provenance: every source file hashed, every stage's settings, the fit quality."""
+    from modalid import __version__
+    from modalid.data import Provenance, Source
+    sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
+    if cfg.points:
+        sources.append(Source.of("points", cfg.points))
+    sources.append(Source.of("hammer_test", cfg.records))
+    sources.append(Source.of("cor_tests", cfg.cor_tests))
+    if cfg.static_tests:
+        sources.append(Source.of("static_tests", cfg.static_tests))
+    settings = cfg.settings()
+    settings["campaign"]["bootstrap"] = boot.to_dict()        # with the --bootstrap override
+    settings["fit"] = dict(ident.settings)
+    settings["stringbed"] = dict(sb.settings)
+    if frf is not None:        # the windows used (a force window not given is chosen from the pulses)
+        settings["frf"] = {**cfg.frf.to_dict(), "estimator": frf_set.estimator, "force_window_s": frf.force_window_s,
+                           "exp_window_s": frf_set.exponential_window_tau_s}
+    log = frf_set.hits
+    quality = {"hits_total": len(log.accepted), "hits_used": int(sum(bool(a) for a in log.accepted)),
+               "hits_rejected": [f"point {p} hit {h}: {r}" for p, h, r in
+                                 [(p, int(h), r) for p, h, a, r in zip(log.input_point_id, log.hit, log.accepted,
+                                                                       log.reason) if not a]],
+               "fit_error_mean": float(ident.fit_error.mean()), "fit_error_max": float(ident.fit_error.max()),
+               "modes": ident.mode_table(), "stringbed": sb.fit_quality()}
+    prov = Provenance(sources=tuple(sources), settings=settings, package_version=__version__, fit_quality=quality)
+    return prov
+
+
 def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], None] | None = None,
                  bootstrap: int | None = None) -> CampaignResult:
     """frf -> fit -> stringbed -> build for the campaign in ``folder``.
@@ -292,8 +321,7 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     """
     import warnings as _warnings
 
-    from modalid import __version__
-    from modalid.data import Ball, Provenance, RacketModel, Source
+    from modalid.data import Ball, RacketModel
     from modalid.frf.estimate import frf_set_from_hits
     from modalid.io.lab import read_hammer_test
     from modalid.data import FrfSet
@@ -349,28 +377,7 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
                 raise _stage(exc, cfg.records, cfg.file) from None
         say(f"[4/4] build: {cfg.properties}")
         caught = [str(w.message) for w in wlist]
-    sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
-    if cfg.points:
-        sources.append(Source.of("points", cfg.points))
-    sources.append(Source.of("hammer_test", cfg.records))
-    sources.append(Source.of("cor_tests", cfg.cor_tests))
-    if cfg.static_tests:
-        sources.append(Source.of("static_tests", cfg.static_tests))
-    settings = cfg.settings()
-    settings["campaign"]["bootstrap"] = boot.to_dict()        # with the --bootstrap override
-    settings["fit"] = dict(ident.settings)
-    settings["stringbed"] = dict(sb.settings)
-    if frf is not None:        # the windows used (a force window not given is chosen from the pulses)
-        settings["frf"] = {**cfg.frf.to_dict(), "estimator": frf_set.estimator, "force_window_s": frf.force_window_s,
-                           "exp_window_s": frf_set.exponential_window_tau_s}
-    log = frf_set.hits
-    quality = {"hits_total": len(log.accepted), "hits_used": int(sum(bool(a) for a in log.accepted)),
-               "hits_rejected": [f"point {p} hit {h}: {r}" for p, h, r in
-                                 [(p, int(h), r) for p, h, a, r in zip(log.input_point_id, log.hit, log.accepted,
-                                                                       log.reason) if not a]],
-               "fit_error_mean": float(ident.fit_error.mean()), "fit_error_max": float(ident.fit_error.max()),
-               "modes": ident.mode_table(), "stringbed": sb.fit_quality()}
-    prov = Provenance(sources=tuple(sources), settings=settings, package_version=__version__, fit_quality=quality)
+    prov = _provenance(cfg, boot, ident, sb, frf, frf_set)
     model = RacketModel(name=cfg.name or props.name, properties=props,
                         modal=ident.modal_model() if mboot is None else mboot.modal,
                         stringbed=sb.stringbed, ball=Ball(mass_kg=cfg.stringbed.ball_mass_kg), provenance=prov,
