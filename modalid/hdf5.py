@@ -9,7 +9,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from modalid.errors import SchemaError
+from modalid.errors import InputError, SchemaError
+from modalid.inputs import input_file
 
 
 @contextlib.contextmanager
@@ -52,8 +53,6 @@ def schema_version_of(f: h5py.File, path, newest: int) -> int:
 
 def open_hdf5(path) -> h5py.File:
     """Open an HDF5 file for reading, refusing a missing, folder, truncated or non-HDF5 path in one line."""
-    from modalid.errors import InputError
-    from modalid.inputs import input_file
     try:
         path = input_file(path, "HDF5 file")
     except InputError as exc:

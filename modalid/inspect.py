@@ -11,14 +11,23 @@ from pathlib import Path
 
 import numpy as np
 
-from modalid.errors import InputError
+from modalid.errors import InputError, PhysicsWarning
 from modalid.io.formats import UFF_SUFFIXES, detect
+from modalid.hdf5 import open_hdf5, schema_of
+from modalid.inputs import input_file
+from modalid.io.frf_set import describe_frf_file
+from modalid.io.points import read_points
+from modalid.io.table import read_table
+from modalid.io.timecsv import _header, read_time_csv
+from modalid.io.tomlfile import load_toml
+from modalid.io.uff import (FUNC_TYPES, SPEC_TYPES, USED_TYPES, _decode_label, iter_datasets, open_uff, read_nodes, read_units)
+from modalid.model.properties import read_properties
+from modalid.model.show import describe_properties
+from modalid.pipeline.campaign import read_campaign
 
 
 def inspect_uff(path) -> list[str]:
     """Lines describing a UFF file (headers only for dataset 58)."""
-    from modalid.io.uff import (FUNC_TYPES, SPEC_TYPES, USED_TYPES, _decode_label, iter_datasets, open_uff,
-                                read_nodes, read_units)
     index = open_uff(path)
     units = read_units(index)
     counts = index.counts()
@@ -88,8 +97,6 @@ def _num(s):
 
 
 def inspect_csv(path) -> list[str]:
-    from modalid.io.timecsv import _header, read_time_csv
-    from modalid.io.table import read_table
     cols = _header(Path(path))
     if "force_n" in cols and "time_s" in cols:
         hits = read_time_csv(path)
@@ -100,7 +107,6 @@ def inspect_csv(path) -> list[str]:
                 f"  sensors ({h0.response_kind}): {_few(h0.output_point_id)}",
                 f"  {h0.n_samples} samples at {h0.sample_rate_hz:g} Hz ({h0.duration_s:.4g} s a record)"]
     if cols[:1] == ["point"] and {"x_m", "y_m", "region"} <= set(cols):
-        from modalid.io.points import read_points
         p = read_points(path)
         reg = {r: p.point_region.count(r) for r in set(p.point_region)}
         return [f"{path}: points table, {len(p.point_id)} point(s) ({', '.join(f'{n} {r}' for r, n in reg.items())}), "
@@ -132,11 +138,9 @@ def inspect_csv(path) -> list[str]:
 
 def inspect_toml(path) -> list[str]:
     """Summary of a properties TOML or a campaign.toml."""
-    from modalid.io.tomlfile import load_toml
     data = load_toml(path)
     if "frf" in data or "fit" in data or "stringbed" in data:
         if Path(path).name == "campaign.toml":
-            from modalid.pipeline.campaign import read_campaign
             read_campaign(Path(path).parent)          # every field checked
         return [f"{path}: campaign of racket {data.get('name', '(named in its properties)')}"] + \
                [f"  {k}: {v}" for k, v in sorted(data.items()) if not isinstance(v, dict)] + \
@@ -144,9 +148,6 @@ def inspect_toml(path) -> list[str]:
                 if isinstance(v, dict)]
     import warnings
 
-    from modalid.errors import PhysicsWarning
-    from modalid.model.properties import read_properties
-    from modalid.model.show import describe_properties
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)   # describe_properties prints it as a line
         p = read_properties(path)
@@ -155,18 +156,15 @@ def inspect_toml(path) -> list[str]:
 
 def inspect_file(path) -> list[str]:
     """Summary lines of a lab file (UFF, CSV, HDF5) — or a one-line refusal (InputError)."""
-    from modalid.inputs import input_file
     path = input_file(path, "lab file")
     if path.stat().st_size == 0:
         raise InputError("empty file", file=path)
     kind = detect(path)
     if kind == "frf-set":
-        from modalid.io.frf_set import describe_frf_file
         return [describe_frf_file(path)]
     if kind == "racket-model":
         return [f"{path}: racket model file (see 'modalid show {path}')"]
     if kind == "hdf5":
-        from modalid.hdf5 import open_hdf5, schema_of
         with open_hdf5(path) as f:
             schema = schema_of(f)
         raise InputError(f"HDF5 file with schema {schema!r}: not a toolkit file", file=path)

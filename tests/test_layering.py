@@ -192,3 +192,22 @@ def test_tests_import_their_support_normally():
              for i, line in enumerate(p.read_text().splitlines(), 1) if "sys.path" in line and "sys.path" != line.strip()
              and not line.lstrip().startswith("#") and p.name != "test_layering.py"]
     assert not edits, edits
+
+
+def test_few_imports_hide_inside_library_functions():
+    """Imports of the project's own modules go at the top of a module, where the layering shows them; inside a
+    library function only where a module-level import would close a circle or slow a light module (the
+    command layer imports its stages inside ``run`` so that ``--help`` stays light: tests/test_startup_imports.py).
+    At most 40 (there were 199 at the start of this layout; docs/layout.rst)."""
+    inside = []
+    for name, path in modules().items():
+        if name.split(".")[1:2] in (["commands"], ["cli"], ["__main__"]):
+            continue
+        tree = ast.parse(path.read_text())
+        for fn in ast.walk(tree):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for node in ast.walk(fn):
+                    if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in ("modalid", "impact"):
+                        inside.append(f"{path.relative_to(REPO)}:{node.lineno}")
+    inside = sorted(set(inside))
+    assert len(inside) <= 40, f"{len(inside)} project imports inside library functions: {inside}"

@@ -19,8 +19,9 @@ import numpy as np
 
 from modalid.errors import ValidationError
 from modalid.inputs import sha256_of
-from modalid.physics.laws import DAMPINGS, LAWS
+from modalid.physics.laws import DAMPINGS, LAWS, dynamic_force
 from modalid.data.fields import finite_positive, frozen_array, frozen_strings
+from modalid.ranges import check
 
 
 PROPERTY_FIELDS = (
@@ -317,7 +318,6 @@ class DynamicLaw:
 
     def force(self, x_m, rate_m_per_s):
         """(F, F_el, F_el + F_h) [N] at deformation x [m] and rate x' [m/s] (:func:`modalid.physics.laws.dynamic_force`)."""
-        from modalid.physics.laws import dynamic_force
         return dynamic_force(x_m, rate_m_per_s, self.elastic_law, self.elastic_params, self.damping_law,
                              self.damping_params)
 
@@ -470,7 +470,6 @@ class Ball:
     diameter_m: float = 0.067
 
     def __post_init__(self):
-        from modalid.ranges import check
         finite_positive(self, "mass_kg")
         finite_positive(self, "diameter_m")
         check("ball_mass_kg", self.mass_kg, place="field 'mass_kg'", error=ValidationError, warn=False)

@@ -9,6 +9,7 @@ import numpy as np
 
 from modalid.data import FRF_UNITS, FrfSet
 from modalid.outputs import FAST_PNG
+from modalid.frf.hits import find_pulse
 
 
 def plot_frf(s: FrfSet, output_index: int = 0, input_index: int = 0, ax=None):
@@ -64,7 +65,6 @@ def pulse_window_ms(hits, input_point: str, level: float = 0.05):
     latest sample above ``level`` x its hit's peak (so a second pulse of a double hit is
     inside), at least 2 ms wide; None when the point has no hit.
     """
-    from modalid.frf.hits import find_pulse
     spans = []
     for h in hits:
         if h.input_point_id != input_point:

@@ -78,6 +78,7 @@ from modalid.identify.resample import replica_frfs, resample_weights, strata  # 
 from modalid.synth import modal_from_poles
 from modalid.settings import BootstrapSettings
 from modalid.data.replicas import ModalReplicas, percentile_interval, replica_seed
+from modalid.data import ModalModel
 
 #: complex values (replicas x lines x FRFs) refined together in one batch (memory ~ 40 x this x 8 bytes)
 BATCH_VALUES = 400_000
@@ -164,7 +165,6 @@ def local_fit(frf_set, band_hz, poles, driving_points=None, lower: bool = True, 
     ------
     FitError   the refinement does not converge.
     """
-    from modalid.data import ModalModel
     lines = band_lines(frf_set.frequency_hz, band_hz)
     f = frf_set.frequency_hz[lines]
     H = _accelerance(f, frf_set.frf[lines][None], frf_set.frf_kind)

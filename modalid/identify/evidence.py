@@ -72,6 +72,7 @@ import numpy as np
 
 from modalid.identify.support import live_mpc, weak_mode
 from modalid.synth import modal_from_poles, synthesize_poles
+from modalid.identify.residues import _basis
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,7 +147,6 @@ def mode_evidence(fit, frf, coherence, rule, judge=None, sizes=None) -> Evidence
     -------
     Evidence
     """
-    from modalid.identify.residues import _basis
 
     f = fit.frequency_hz
     H = np.asarray(frf)

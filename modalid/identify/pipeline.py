@@ -55,6 +55,7 @@ from modalid.identify.stabilization import Diagram, Selection, select_auto, sele
 from modalid.synth import kind_factor, modal_from_poles
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads  # noqa: F401
 from modalid.settings.fit import DEFAULT_EDGE_MARGIN, DEFAULT_MAX_ORDER, FitSettings  # noqa: F401
+from modalid.identify.table import format_table, mode_table
 
 MAX_PASSES = 6            # step 7 passes: rejections and merged duplicates, each followed by a refit
 REFINE_SPREAD = 0.05      # refine a pole when its cluster's damping ratios spread by more (IQR / median)
@@ -216,12 +217,10 @@ class Identification:
 
     def mode_table(self) -> list[dict]:
         """One dict a mode: frequency_hz, damping_ratio, mpc, fit_error (near the mode), cluster_orders, flags."""
-        from modalid.identify.table import mode_table
         return mode_table(self)
 
     def format_table(self) -> str:
         """The mode table as printed by ``modalid fit`` (and the campaign summary)."""
-        from modalid.identify.table import format_table
         return format_table(self)
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from modalid.data import FRF_UNITS
 from modalid.outputs import FAST_PNG
+from modalid.identify.metrics import auto_mac
 
 #: FRFs drawn on one page of ``frf_fit*.png`` (each with magnitude and phase)
 FRF_FIT_PER_PAGE = 12
@@ -107,7 +108,6 @@ def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, 
 
 def plot_auto_mac(ident, ax=None):
     """Auto-MAC of the identified shapes."""
-    from modalid.identify.metrics import auto_mac
     ax = _ax(ax)
     m = auto_mac(ident.real_modes.shape)
     im = ax.imshow(m, vmin=0, vmax=1, cmap="viridis", origin="lower")

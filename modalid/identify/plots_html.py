@@ -15,6 +15,10 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from modalid.data import FRF_UNITS
+from modalid.identify.metrics import mpc
+from modalid.identify.rules import AutoRule
+from modalid.identify.stabilization import cluster_mpc
 
 STATUS_WORDS = {"o": "new (not stable)", "f": "stable in frequency", "d": "stable in frequency and damping",
                 "v": "stable in frequency and vector", "s": "stable in frequency, damping and vector"}
@@ -28,7 +32,6 @@ def plotly_available() -> bool:
 
 
 def _rule(settings):
-    from modalid.identify.rules import AutoRule
     names = {f.name for f in dataclasses.fields(AutoRule)} - {"levels", "window"}
     return AutoRule(**{k: settings[k] for k in names if k in settings})
 
@@ -42,7 +45,6 @@ def pole_explanations(ident) -> tuple:
         The cluster index of every pole into ``selection.all_clusters``, the words,
         and one dict per cluster (``median_hz``, ``orders``, ``mpc``, ``kept``, ``why``).
     """
-    from modalid.identify.stabilization import cluster_mpc
 
     d, sel, st = ident.diagram, ident.selection, ident.settings
     rule = _rule(st)
@@ -106,9 +108,6 @@ def pole_explanations(ident) -> tuple:
 def stabilisation_figure(ident):
     """The plotly Figure of the interactive stabilisation diagram."""
     import plotly.graph_objects as go
-
-    from modalid.data import FRF_UNITS
-    from modalid.identify.metrics import mpc
 
     d = ident.diagram
     orders = np.asarray(d.orders, dtype=float)[d.order_index]

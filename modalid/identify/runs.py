@@ -46,6 +46,8 @@ from modalid.errors import PhysicsWarning
 from modalid.identify.residues import lsfd, real_shapes
 from modalid.identify.scaling import VISIBLE, modal_residues
 from modalid.identify.threads import DEFAULT_BLAS_THREADS, blas_threads
+from modalid.frf.combine import combine_runs
+from modalid.identify.pipeline import as_accelerance, identify
 
 SEEN_SNR = 5.0
 
@@ -156,8 +158,6 @@ def identify_runs(frf_sets, band_hz, names=None, **identify_kw) -> RunsFit:
     -------
     RunsFit
     """
-    from modalid.frf.combine import combine_runs
-    from modalid.identify.pipeline import identify
     combined = combine_runs(frf_sets, names)
     ident = identify(combined.frf_set, band_hz, **identify_kw)
     threads = (band_hz.threads if hasattr(band_hz, "threads")          # FitSettings (modalid.settings)
@@ -185,7 +185,6 @@ def run_agreement(ident, combined, blas_threads_n: int | None = DEFAULT_BLAS_THR
 
 
 def _run_agreement(ident, combined) -> RunAgreement:
-    from modalid.identify.pipeline import as_accelerance
     rf = ident.residue_fit
     f = rf.frequency_hz
     basis = np.concatenate([np.asarray(ident.identified_poles, complex),

@@ -70,6 +70,7 @@ from modalid.errors import FitError
 from modalid.identify.clustering import average_linkage, clusters, merge_fragments  # noqa: F401  (re-exported)
 from modalid.identify.metrics import mpc
 from modalid.identify.rules import STATUS, AutoRule, Diagram, Selection, Tolerances  # noqa: F401  (re-exported)
+from modalid.identify.residues import lsfd
 
 
 def _unit(v):
@@ -121,7 +122,6 @@ def stabilize(pole_set, tolerances: Tolerances = Tolerances(), frequency_hz=None
 
 def _lsce_vectors(per_order, tol, frequency_hz, frf, kind, n_vec):
     """Fit vectors of the f+d-stable poles by LSFD and upgrade their status to v / s."""
-    from modalid.identify.residues import lsfd
 
     if frf is None:
         return per_order

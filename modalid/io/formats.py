@@ -8,6 +8,7 @@ every command.
 from __future__ import annotations
 
 from pathlib import Path
+from modalid.hdf5 import open_hdf5, schema_of
 
 #: the signature every HDF5 file starts with
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
@@ -48,7 +49,6 @@ def detect(path) -> str:
     """
     path = Path(path)
     if is_hdf5(path):
-        from modalid.hdf5 import open_hdf5, schema_of
         with open_hdf5(path) as f:
             schema = schema_of(f)
         return schema if schema in ("frf-set", "racket-model") else "hdf5"

@@ -34,8 +34,9 @@ import numpy as np
 
 from modalid.data import FRF_UNITS, FrfSet, HitLog, HitSpectra
 from modalid.errors import SchemaError, ValidationError
-from modalid.hdf5 import new_file, schema_version_of
+from modalid.hdf5 import new_file, open_hdf5, schema_of, schema_version_of
 from modalid.outputs import atomic_path
+from modalid.io.records import RESPONSE_UNITS
 
 SCHEMA = "frf-set"
 SCHEMA_VERSION = 2
@@ -80,7 +81,6 @@ def write_frf_set(path, s: FrfSet) -> Path:
             if s.measured is not None:
                 _num_ds(f, "measured", np.asarray(s.measured, dtype=np.int8), "1")
             if s.spectra is not None:
-                from modalid.io.records import RESPONSE_UNITS
                 resp_unit = {"receptance": RESPONSE_UNITS["displacement"], "mobility": RESPONSE_UNITS["velocity"],
                              "accelerance": RESPONSE_UNITS["acceleration"]}[s.frf_kind]
                 g = h.create_group("spectra")
@@ -100,7 +100,6 @@ def _text(ds):
 
 def read_frf_set(path) -> FrfSet:
     """Read an FRF set; refuse a wrong schema or a newer version in one line."""
-    from modalid.hdf5 import open_hdf5, schema_of
 
     path = Path(path)
     with open_hdf5(path) as f:

@@ -18,8 +18,10 @@ import numpy as np
 
 from modalid.data import REGIONS
 from modalid.data.fields import frozen_array, frozen_strings
-from modalid.errors import InputError, ValidationError
+from modalid.errors import InputError, PhysicsWarning, ValidationError
 from modalid.io.table import read_table
+from modalid.io.uff import open_uff, read_nodes
+from modalid.ranges import check_column, problem
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +80,6 @@ def read_points(path, racket: bool = True) -> PointTable:
                 region, duplicate point id).
     """
     t = read_table(path, required=("point", "x_m", "y_m", "region"), text=("point", "region"))
-    from modalid.ranges import check_column      # a table in mm or cm: docs/ranges.rst
     check_column(t, "x_m", "point_x_m", refuse=racket)
     check_column(t, "y_m", "point_y_m", refuse=racket)
     ids = [str(p).strip() for p in t["point"]]
@@ -100,11 +101,9 @@ def points_from_nodes(nodes: dict, file=None) -> PointTable:
     """A point table from UFF nodes ``{node: (x, y, z) [m]}`` (region ``face``)."""
     ids = [str(n) for n in sorted(nodes)]
     xy = np.array([nodes[n][:2] for n in sorted(nodes)], float).reshape(-1, 2)
-    from modalid.ranges import problem
     far = [(i, k) for k, key in enumerate(("point_x_m", "point_y_m")) for i in range(len(xy)) if problem(key, xy[i, k])]
     if far:       # other structures may be larger: warned, not refused (a points table CSV is refused)
         import warnings
-        from modalid.errors import PhysicsWarning
         i, k = far[0]
         warnings.warn(f"{file}: node {ids[i]}: {problem(('point_x_m', 'point_y_m')[k], xy[i, k])} (nodes in mm "
                       f"without a dataset 164? give --points POINTS.csv in metres)", PhysicsWarning, stacklevel=2)
@@ -113,7 +112,6 @@ def points_from_nodes(nodes: dict, file=None) -> PointTable:
 
 def read_uff_points(path) -> PointTable:
     """Point table from the nodes (datasets 15 / 2411) of a UFF file."""
-    from modalid.io.uff import open_uff, read_nodes
     index = open_uff(path)
     nodes = read_nodes(index)
     if not nodes:

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from modalid.errors import InputError
+from modalid.inputs import input_file
+from modalid.outputs import atomic_path
 
 
 @dataclass(frozen=True)
@@ -77,7 +79,6 @@ def read_table(path, required, optional=(), text=(), *, finite=True, min_rows=1)
     InputError
         Naming the file, the line and the column.
     """
-    from modalid.inputs import input_file
     path = input_file(path, "CSV file")
     try:
         raw = path.read_text(encoding="utf-8-sig")
@@ -286,7 +287,6 @@ def _column(values):
 
 def write_table(path, columns: dict, float_format: str = "%.9g") -> None:
     """Write columns (equal-length sequences) to CSV atomically, in dict order (:func:`table_text`)."""
-    from modalid.outputs import atomic_path
 
     text = table_text(columns, float_format)
     with atomic_path(path) as tmp:

@@ -33,6 +33,8 @@ import numpy as np
 from modalid.errors import InputError
 from modalid.io.table import read_table
 from modalid.io.records import Hit
+from modalid.inputs import input_file
+from modalid.outputs import atomic_path
 
 _COLUMN = re.compile(r"^(a|v|d)_(.+)_(m_per_s2|m_per_s|m)$")
 _KIND = {"a": ("acceleration", "m_per_s2"), "v": ("velocity", "m_per_s"), "d": ("displacement", "m")}
@@ -60,7 +62,6 @@ def read_time_csv(path) -> list[Hit]:
                 no sensor column, mixed kinds, a hit with uneven time steps, hits of
                 different lengths, a point that changes within a hit.
     """
-    from modalid.inputs import input_file
     path = input_file(path, "CSV file")
     cols = _header(path)
     for need in ("hit", "point", "time_s"):
@@ -127,7 +128,6 @@ def read_time_csv(path) -> list[Hit]:
 
 def write_time_csv(path, hits: Sequence[Hit]) -> Path:
     """Write hits in the CSV layout of this module (atomically)."""
-    from modalid.outputs import atomic_path
     hits = list(hits)
     if not hits:
         raise InputError("no hits to write")

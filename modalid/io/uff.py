@@ -46,7 +46,9 @@ import numpy as np
 from modalid.errors import InputError, ValidationError
 from modalid.outputs import atomic_path
 from modalid.io.records import FRF_KIND_OF_RESPONSE, RESPONSE_UNITS, Hit
-from modalid.io.uff_units import TIME_UNITS
+from modalid.io.uff_units import TIME_UNITS, is_blank, is_uncalibrated, label_key, unit_of
+from modalid.inputs import input_file
+from modalid.io.uff_scan import indexed_uff, parse58_ascii_fallback, read_block, scan_blocks
 
 # ordinate specific data types (UFF 58 record 8 field 1)
 SPEC_TYPES = {0: "unknown", 1: "general", 2: "stress", 3: "strain", 5: "temperature", 6: "heat flux",
@@ -283,8 +285,6 @@ def open_uff(path) -> UffIndex:
         empty file, no UFF dataset markers (binary garbage, another format), a
         dataset that never ends (truncated file), text outside any dataset.
     """
-    from modalid.io.uff_scan import indexed_uff, scan_blocks
-    from modalid.inputs import input_file
     path = input_file(path, "UFF file")
     size = path.stat().st_size
     if size == 0:
@@ -322,7 +322,6 @@ def _read(index: UffIndex, i: int, header_only=False) -> dict:
         d, failure = None, exc
     if int(index.types[i]) == 58 and not header_only and (failure is not None or _count_mismatch(d)):
         # exporters that do not keep pyuff's fixed columns: split the numbers on blanks
-        from modalid.io.uff_scan import parse58_ascii_fallback, read_block
         try:
             head = parse(True)
         except Exception:
@@ -440,7 +439,6 @@ class Axis:
 
 def _record_quantity(d):
     """'force' | response kind | None, the factor to SI from the unit label (None: use 164), spec, label."""
-    from modalid.io.uff_units import is_blank, unit_of
     spec = int(d.get("ordinate_spec_data_type", 0) or 0)
     label = _decode_label(d.get("ordinate_axis_units_lab"))
     q_lab, f_lab = unit_of(label)
@@ -465,7 +463,6 @@ def _names_quantity(label, q) -> bool:
 
 
 def _unit_problem(q, spec, label) -> str:
-    from modalid.io.uff_units import is_uncalibrated, unit_of
     if is_uncalibrated(label):
         return (f"unit label '{label}': the record is not calibrated to a physical unit "
                 f"(export it in engineering units)")
@@ -488,7 +485,6 @@ def _sample_rate(dx: float) -> float:
 
 
 def _abscissa_factor(d, table, what, index, i) -> float:
-    from modalid.io.uff_units import is_blank, label_key
     label = _decode_label(d.get("abscissa_axis_units_lab"))
     s = label_key(label)
     if s in table:

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from modalid.errors import InputError, ValidationError
-from modalid.io.uff import FORCE_TYPE, SPEC_OF_RESPONSE, _node, _record58, _units_set, _write_sets
+from modalid.io.uff import (FORCE_TYPE, SPEC_OF_RESPONSE, _node, _record58, _units_set, _write_sets, iter_datasets, open_uff, read_units)
 from modalid.io.records import FRF_KIND_OF_RESPONSE, RESPONSE_UNITS
 from modalid.synth import synthesize_real
 
@@ -254,7 +254,6 @@ def read_uff_modes(path) -> UffModes:
     ------
     InputError  no dataset 55 of normal modes, a mode with other nodes than the first.
     """
-    from modalid.io.uff import iter_datasets, open_uff, read_units
     index = open_uff(path)
     units = read_units(index)
     modes = []

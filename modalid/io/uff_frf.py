@@ -17,9 +17,10 @@ from modalid.errors import InputError, ValidationError
 from modalid.io.uff import (FUNC_TYPES, RESPONSE_TYPES, SPEC_TYPES, UffIndex, Units, _abscissa_factor,
                             Axis, _decode_label, _names_quantity, _no_58_message, _unit_problem,
                             iter_datasets, open_uff, read_nodes, read_units)
-from modalid.io.uff_units import FREQUENCY_UNITS
+from modalid.io.uff_units import FORCE, FREQUENCY_UNITS, is_blank, is_uncalibrated, ratio_of, unit_of
 from modalid.io.records import FRF_KIND_OF_RESPONSE, RESPONSE_UNITS
 from modalid.data import FrfSet
+from modalid.io.points import PointTable, points_from_nodes, read_points
 
 
 def _frf_factor(d, units: Units, index: UffIndex, i: int):
@@ -30,7 +31,6 @@ def _frf_factor(d, units: Units, index: UffIndex, i: int):
     Factor = numerator unit / denominator unit, each from its label when recognised,
     else from dataset 164.
     """
-    from modalid.io.uff_units import FORCE, is_blank, is_uncalibrated, ratio_of, unit_of
     place = index.place(i)
     spec = int(d.get("ordinate_spec_data_type", 0) or 0)
     den = int(d.get("orddenom_spec_data_type", 0) or 0)
@@ -210,7 +210,6 @@ def read_uff_frf_set(path, points=None, progress=True):
     ------
     InputError  no FRFs, unknown kind, incomplete matrix, a point without coordinates.
     """
-    from modalid.io.points import PointTable, points_from_nodes, read_points
     freq, H, outs, ins, kind, nodes, _, C, direction = _read_uff_frfs(path, progress=progress)
     if points is None:
         table = points_from_nodes(nodes, file=path)

@@ -50,6 +50,8 @@ from modalid.physics.laws import DAMPINGS, LAWS
 from modalid.outputs import atomic_path
 from modalid.units import unit_of
 from modalid.hdf5 import new_file, open_hdf5, schema_of, schema_version_of  # noqa: F401  (re-exported)
+from modalid.model.checks import check_model
+from modalid.model.replicas import (read_modal_replicas, read_stringbed_replicas, write_modal_replicas, write_stringbed_replicas)
 
 SCHEMA = "racket-model"
 SCHEMA_VERSION = 2
@@ -163,7 +165,6 @@ def _write_provenance(g, p: Provenance):
 
 def _write_replicas(f, model: RacketModel):
     """The optional bootstrap replicas (/modal/replicas, /stringbed/replicas; docs/uncertainty.rst)."""
-    from modalid.model.replicas import write_modal_replicas, write_stringbed_replicas
     if model.modal_replicas is not None:
         model.modal_replicas.check_against(model.modal)
         write_modal_replicas(f["modal"], model.modal_replicas, model.modal.mass_normalised)
@@ -358,14 +359,12 @@ def read_model(path, require=("properties", "stringbed")) -> RacketModel:
                             created_utc=_attr(f, "created_utc", path, required=False, default=""),
                             created_by=_attr(f, "created_by", path, required=False, default=""),
                             modal_replicas=modal_reps, stringbed_replicas=sb_reps)
-    from modalid.model.checks import check_model
     check_model(model, file=path, error=SchemaError)     # what no racket can be (docs/ranges.rst)
     return model
 
 
 def _read_replicas(f, path, modal, sb):
     """The optional /modal/replicas and /stringbed/replicas, checked against their groups."""
-    from modalid.model.replicas import read_modal_replicas, read_stringbed_replicas
     mr = read_modal_replicas(f["modal"], path) if modal is not None else None
     sr = read_stringbed_replicas(f["stringbed"], path) if sb is not None else None
     for reps, group in ((mr, modal), (sr, sb)):

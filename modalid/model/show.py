@@ -7,6 +7,8 @@ from modalid import units
 from modalid.data import RacketModel
 from modalid.model.file import read_model
 from modalid.model.properties import parallel_axis_warning
+from modalid.hdf5 import open_hdf5, schema_of
+from modalid.io.frf_set import describe_frf_file
 
 
 def describe_properties(p) -> list[str]:
@@ -111,8 +113,6 @@ def describe(model: RacketModel) -> str:
 
 def describe_file(path) -> str:
     """Describe a racket model file, a partial one, or an FRF set."""
-    from modalid.io.frf_set import describe_frf_file
-    from modalid.hdf5 import open_hdf5, schema_of
 
     with open_hdf5(path) as f:
         schema = schema_of(f)

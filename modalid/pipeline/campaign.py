@@ -69,6 +69,17 @@ from modalid.io.tomlfile import load_toml
 
 from modalid.settings import (SECTIONS, BootstrapSettings, FitSettings, FrfSettings, StringBedSettings,
                               as_field, field_place)
+from modalid import __version__
+from modalid.data import Ball, FrfSet, Provenance, RacketModel, Source
+from modalid.frf.estimate import frf_set_from_hits
+from modalid.identify.bootstrap import bootstrap_modes, format_replicas
+from modalid.identify.pipeline import identify
+from modalid.io.lab import read_hammer_test
+from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
+from modalid.model.properties import read_properties
+from modalid.physics.contact import reduced_mass
+from modalid.stringbed.bootstrap import bootstrap_stringbed, format_stringbed_replicas
+from modalid.stringbed.fit import identify_stringbed
 
 _TOP = {"name", "properties", "points", "rebound_tests", *SECTIONS}
 #: the lab files each section names (the other keys are the section's settings)
@@ -243,15 +254,12 @@ class CampaignResult:
         lines.append("  " + (text[0] if text else "string bed"))
         lines += ["  " + ln for ln in text[1:]]
         p = m.properties
-        from modalid.physics.contact import reduced_mass
         mr = float(reduced_mass(p.head_center_from_butt_m, 0.0, p.mass_kg, p.cg_from_butt_m, p.inertia_cg_kg_m2,
                                 p.inertia_long_axis_kg_m2))
         lines.append(f"  build: {c.properties.name}: M = {p.mass_kg * 1e3:.1f} g, x_G = {p.cg_from_butt_m * 1e3:.1f} mm, "
                      f"I_GY = {p.inertia_cg_kg_m2 * 1e3:.2f} g m^2, I_GX = {p.inertia_long_axis_kg_m2 * 1e3:.3f} g m^2; "
                      f"free-racket reduced mass at the head centre {mr * 1e3:.1f} g")
         if self.modal_bootstrap is not None:
-            from modalid.identify.bootstrap import format_replicas
-            from modalid.stringbed.bootstrap import format_stringbed_replicas
             lines += ["  " + ln for ln in format_replicas(m.modal, self.modal_bootstrap).splitlines()]
             lines += ["  " + ln for ln in format_stringbed_replicas(m.stringbed, self.stringbed_bootstrap).splitlines()]
         for w in self.warnings:
@@ -272,8 +280,6 @@ def _stage(exc: ToolkitError, file, config_file=None) -> ToolkitError:
 
 def _provenance(cfg, boot, ident, sb, frf, frf_set):
     """The campaign model's provenance: every source file hashed, every stage's settings, the fit quality."""
-    from modalid import __version__
-    from modalid.data import Provenance, Source
     sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
     if cfg.points:
         sources.append(Source.of("points", cfg.points))
@@ -321,15 +327,6 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     """
     import warnings as _warnings
 
-    from modalid.data import Ball, RacketModel
-    from modalid.frf.estimate import frf_set_from_hits
-    from modalid.io.lab import read_hammer_test
-    from modalid.data import FrfSet
-    from modalid.identify.pipeline import identify
-    from modalid.model.properties import read_properties
-    from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
-    from modalid.stringbed.fit import identify_stringbed
-
     say = echo or (lambda s: None)
     bar = True if progress is None else bool(progress)    # the stages' bars hide themselves off a terminal
     cfg = read_campaign(folder)
@@ -365,8 +362,6 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
         boot = cfg.bootstrap if bootstrap is None else cfg.bootstrap.replace(replicas=int(bootstrap))
         mboot = sboot = None
         if boot:
-            from modalid.identify.bootstrap import bootstrap_modes
-            from modalid.stringbed.bootstrap import bootstrap_stringbed
             say(f"[3b/4] bootstrap: {boot.replicas} replicas of the modes (resampled hits) and of the string bed "
                 f"(resampled tests)")
             try:

@@ -47,7 +47,9 @@ from typing import Callable
 import numpy as np
 
 from modalid.errors import FitError, InputError, ToolkitError
-from modalid.data.replicas import StringBedReplicas, fitted_numbers, replica_seed
+from modalid.data.replicas import StringBedReplicas, fitted_numbers, percentile_interval, replica_seed
+from modalid.data.stringbed_tests import CorTests, StaticTests
+from modalid.stringbed.fit import identify_stringbed
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +79,6 @@ def stringbed_refit(settings, nominal=None, dynamic: str = "refit") -> Callable:
     """
     import inspect
 
-    from modalid.stringbed.fit import identify_stringbed
     accepted = set(inspect.signature(identify_stringbed).parameters)
     kw = {k: v for k, v in dict(settings).items() if k in accepted and k not in ("cor", "static", "keep_tests")}
     dyn = getattr(nominal, "dynamic", None)
@@ -95,14 +96,12 @@ def stringbed_refit(settings, nominal=None, dynamic: str = "refit") -> Callable:
 
 
 def _take_cor(cor, idx):
-    from modalid.data.stringbed_tests import CorTests
     return CorTests(path=cor.path, line=cor.line[idx], inbound_speed_m_per_s=cor.inbound_speed_m_per_s[idx],
                     rebound_speed_m_per_s=cor.rebound_speed_m_per_s[idx], contact_time_s=cor.contact_time_s[idx],
                     peak_force_n=cor.peak_force_n[idx])
 
 
 def _take_static(static, idx):
-    from modalid.data.stringbed_tests import StaticTests
     return StaticTests(path=static.path, line=static.line[idx], force_n=static.force_n[idx],
                        deflection_m=static.deflection_m[idx], specimen=tuple(static.specimen[i] for i in idx))
 
@@ -302,7 +301,6 @@ def _dynamic_draws(dyn, drawn, n, rng) -> tuple:
 
 def format_stringbed_replicas(nominal, boot: StringBedBootstrap, confidence: float = 0.95) -> str:
     """Every fitted number with its percentile interval (printed by ``modalid stringbed --bootstrap``)."""
-    from modalid.data.replicas import percentile_interval
     r = boot.replicas
     lo, hi = percentile_interval(r.values, confidence)
     nums = fitted_numbers(nominal)

@@ -84,6 +84,7 @@ from modalid.physics.laws import DAMPINGS, LAWS
 from modalid.stringbed.dynamic_problem import Family, Problem, covariance, evenly_by_speed, starts, step_sizes
 
 from modalid.settings.names import DAMPING_LAWS, ELASTIC_LAWS  # noqa: E402,F401  (the keys of LAWS, DAMPINGS: tested)
+from modalid.stringbed.core import fit_law_static
 #: starting residual scales: e_BG [-], contact time [relative], static force [fraction of the largest]
 SIGMA_START = (0.01, 0.01, 0.02)
 #: floors of the residual scales (noise-free tests)
@@ -337,7 +338,6 @@ def _join_static(T, fam, prob0, prob, sol, sig, count, notes):
     """The static points join the refit when they agree with the integrated COR tests (chi^2 test)."""
     from scipy import special
 
-    from modalid.stringbed.core import fit_law_static
     try:
         s_f = max(fit_law_static(fam.elastic, T.xs, T.fs).rms, SIGMA_FLOOR[2] * T.fmax)
     except FitError:

@@ -20,6 +20,7 @@ from scipy import optimize
 from modalid.errors import FitError
 from modalid.physics.clamped import contact_time_estimate, integrate_clamped
 from modalid.physics.laws import DAMPINGS, LAWS, X_REF_M
+from modalid.stringbed.core import fit_law_contact_times, fit_law_static
 
 DAMPING_EXPONENT_MAX = 4.0
 RATE_EXPONENT_MAX = 2.0
@@ -199,13 +200,11 @@ def starts(family, v, e, tc, m, xs, fs, seed_law=None):
     tc_med = float(np.median(tc[timed])) if timed.any() else None
     elastic_starts = []
     if xs.size >= 2 and not timed.any():
-        from modalid.stringbed.core import fit_law_static
         try:
             elastic_starts.append(dict(fit_law_static(family.elastic, xs, fs).params))
         except FitError:
             pass
     if timed.any():
-        from modalid.stringbed.core import fit_law_contact_times
         try:   # only a start: a seed-relation fit that fails (a bed that barely stiffens) is no loss
             with warnings.catch_warnings(), np.errstate(all="ignore"):
                 warnings.simplefilter("ignore")

@@ -57,6 +57,7 @@ from modalid.stringbed.default import default_stringbed  # noqa: F401
 from modalid.stringbed.dynamic import DAMPING_LAWS, ELASTIC_LAWS, DynamicFit, fit_dynamic_law
 
 from modalid.settings.names import LAW_SOURCES  # noqa: E402,F401
+from modalid.stringbed.summary import summary_lines
 #: disagreement (in equivalent normal sigmas) above which a PhysicsWarning is given
 DISAGREEMENT_SIGMA = 3.0
 
@@ -166,7 +167,6 @@ class StringBedFit:
 
     def summary(self) -> str:
         """The human summary the command prints."""
-        from modalid.stringbed.summary import summary_lines
         return "\n".join(summary_lines(self))
 
 

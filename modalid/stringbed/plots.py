@@ -12,6 +12,8 @@ import numpy as np
 
 from modalid.outputs import FAST_PNG
 from modalid.physics.laws import LAWS
+from modalid.physics.clamped import integrate_clamped
+from modalid.stringbed.core import cor_quantities
 
 
 def _ax(ax):
@@ -64,7 +66,6 @@ def plot_force_stiffness(fit, ax=None):
         K, F = np.asarray(t["stiffness_n_per_m"]), np.asarray(t["mean_force_n"])
         flagged = np.asarray(t["contact_time_outlier"], bool)
     else:  # pragma: no cover - keep_tests=False
-        from modalid.stringbed.core import cor_quantities
         _, K, F = cor_quantities(fit.cor.inbound_speed_m_per_s, fit.cor.rebound_speed_m_per_s,
                                  fit.cor.contact_time_s, sb.ball_mass_kg)
         flagged = np.zeros(K.shape, bool)
@@ -136,7 +137,6 @@ def plot_timedomain_law(fit, axes=None):
     tests), with the 95 % band of the integrated curve propagated from the
     parameters' covariance (linearised, by finite differences).
     """
-    from modalid.physics.clamped import integrate_clamped
     if axes is None:
         import matplotlib.pyplot as plt
         _, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
