@@ -57,11 +57,10 @@ SHA-256 and the settings of every stage.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
-
-import os
 
 from modalid.errors import InputError, ToolkitError
 from modalid.inputs import input_file
@@ -74,6 +73,7 @@ from modalid.data import Ball, FrfSet, Provenance, RacketModel, Source
 from modalid.frf.estimate import frf_set_from_hits
 from modalid.identify.bootstrap import bootstrap_modes, format_replicas
 from modalid.identify.pipeline import identify
+from modalid.identify.runs import identify_runs
 from modalid.io.lab import read_hammer_test
 from modalid.io.stringbed_tests import read_cor_tests, read_static_tests
 from modalid.model.properties import read_properties
@@ -114,6 +114,9 @@ class CampaignConfig:
     bootstrap: BootstrapSettings = field(default_factory=BootstrapSettings)
     static_tests: Path | None = None
     rebound_tests: Path | None = None
+    #: every run of the hammer test (``[frf] records`` a list: face and frame, two days, two references);
+    #: ``(records,)`` for one file
+    runs: tuple = ()
 
     @property
     def band_hz(self) -> tuple:
@@ -183,12 +186,21 @@ def read_campaign(folder) -> CampaignConfig:
     name = data.get("name")
     if name is not None and (not isinstance(name, str) or not name.strip()):
         raise _refuse(f, "name", "must be a non-empty string")
+    records = sec["frf"][0].get("records")
+    if isinstance(records, list):       # several runs fitted together (docs/identification_runs.rst)
+        if not records:
+            raise _refuse(f, "frf.records", "an empty list: name one hammer-test file, or a list of runs")
+        runs = tuple(path(f"frf.records[{k}]", r) for k, r in enumerate(records))
+        if len({os.path.realpath(r) for r in runs}) < len(runs):
+            raise _refuse(f, "frf.records", "names the same file twice: each run is fitted once")
+    else:
+        runs = (path("frf.records", records),)
     return CampaignConfig(
         folder=folder, file=f, name=name,
         properties=path("properties", data.get("properties")),
         points=path("points", data.get("points"), required=False),
         rebound_tests=path("rebound_tests", data.get("rebound_tests"), required=False),
-        records=path("frf.records", sec["frf"][0].get("records")),
+        records=runs[0], runs=runs,
         cor_tests=path("stringbed.cor_tests", sec["stringbed"][0].get("cor_tests")),
         static_tests=path("stringbed.static_tests", sec["stringbed"][0].get("static_tests"), required=False),
         frf=sec["frf"][1], fit=sec["fit"][1], stringbed=sec["stringbed"][1], bootstrap=sec["bootstrap"][1])
@@ -207,6 +219,7 @@ class CampaignResult:
     identification : Identification
     stringbed : StringBedFit
     modal_bootstrap, stringbed_bootstrap : the bootstraps (None without [bootstrap] replicas)
+    runs_fit : modalid.identify.runs.RunsFit or None   several runs fitted together (``[frf] records`` a list)
     skipped : tuple of str              records the reader skipped
     warnings : tuple of str             warnings the stages raised (physics checks, dropped
                                         points, ...), reported in the summary
@@ -222,6 +235,8 @@ class CampaignResult:
     warnings: tuple = field(default_factory=tuple)
     modal_bootstrap: Any = None
     stringbed_bootstrap: Any = None
+    #: the fit of several runs (combined FRF set, the runs' agreement), None for one run
+    runs_fit: Any = None
 
     @property
     def rejected_hits(self) -> list[tuple[str, int, str]]:
@@ -236,7 +251,8 @@ class CampaignResult:
         n_hits = len(log.accepted)
         used = int(sum(bool(a) for a in log.accepted))
         lines = [f"campaign {c.folder} -> racket {m.name!r}"]
-        lines.append(f"  frf: {c.records.name}: {n_hits} hit(s), {used} used, {n_hits - used} rejected; "
+        files = ", ".join(r.name for r in (c.runs or (c.records,)))
+        lines.append(f"  frf: {files}: {n_hits} hit(s), {used} used, {n_hits - used} rejected; "
                      f"{self.frf_set.frf.shape[1]} output(s) x {self.frf_set.frf.shape[2]} input(s), "
                      f"{self.frf_set.frf_kind} ({self.frf_set.estimator})")
         for p, h, r in self.rejected_hits:
@@ -249,6 +265,10 @@ class CampaignResult:
         lines.append(f"  fit: band {c.band_hz[0]:g}-{c.band_hz[1]:g} Hz, {ident.settings['method']}, max order "
                      f"{ident.settings['max_order']}, {ident.n_modes} mode(s)")
         lines += ["    " + ln for ln in ident.format_table().splitlines()]
+        if self.runs_fit is not None:
+            lines.append("    " + self.runs_fit.combined.describe())
+            if self.runs_fit.agreement is not None:
+                lines += ["    " + ln for ln in self.runs_fit.agreement.format().splitlines()]
         sb = self.stringbed
         text = sb.summary().splitlines()
         lines.append("  " + (text[0] if text else "string bed"))
@@ -283,7 +303,8 @@ def _provenance(cfg, boot, ident, sb, frf, frf_set):
     sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
     if cfg.points:
         sources.append(Source.of("points", cfg.points))
-    sources.append(Source.of("hammer_test", cfg.records))
+    for run in (cfg.runs or (cfg.records,)):
+        sources.append(Source.of("hammer_test", run))
     sources.append(Source.of("cor_tests", cfg.cor_tests))
     if cfg.static_tests:
         sources.append(Source.of("static_tests", cfg.static_tests))
@@ -303,6 +324,18 @@ def _provenance(cfg, boot, ident, sb, frf, frf_set):
                "modes": ident.mode_table(), "stringbed": sb.fit_quality()}
     prov = Provenance(sources=tuple(sources), settings=settings, package_version=__version__, fit_quality=quality)
     return prov
+
+
+def _run_frf_set(run, cfg, bar):
+    """One run's FRF set (from its hits, or as the file holds it), its FrfResult (None for FRFs) and skipped records."""
+    records, points = read_hammer_test(run, cfg.points, progress=bar)
+    if isinstance(records, FrfSet):
+        return records, None, ()
+    try:
+        frf = frf_set_from_hits(records.hits, points, **cfg.frf.keywords(), progress=bar)
+    except ToolkitError as exc:
+        raise _stage(exc, run, cfg.file) from None
+    return frf.frf_set, frf, tuple(records.skipped)
 
 
 def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], None] | None = None,
@@ -334,24 +367,27 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
     with _warnings.catch_warnings(record=True) as wlist:
         _warnings.simplefilter("always")
         props = read_properties(cfg.properties)
-        say(f"[1/4] frf: {cfg.records}")
-        records, points = read_hammer_test(cfg.records, cfg.points, progress=bar)
-        frf = None
-        skipped: tuple = ()
-        if isinstance(records, FrfSet):
-            frf_set = records
-        else:
-            skipped = tuple(records.skipped)
-            try:
-                frf = frf_set_from_hits(records.hits, points, **cfg.frf.keywords(), progress=bar)
-            except ToolkitError as exc:
-                raise _stage(exc, cfg.records, cfg.file) from None
-            frf_set = frf.frf_set
-        say(f"[2/4] fit: {cfg.fit.band_hz[0]:g}-{cfg.fit.band_hz[1]:g} Hz")
+        runs = cfg.runs or (cfg.records,)
+        say(f"[1/4] frf: {', '.join(str(r) for r in runs)}")
+        sets, frfs, skipped = [], [], ()
+        for run in runs:
+            frf_set, frf, skip = _run_frf_set(run, cfg, bar)
+            sets.append(frf_set)
+            frfs.append(frf)
+            skipped += skip
+        frf = frfs[0]
+        say(f"[2/4] fit: {cfg.fit.band_hz[0]:g}-{cfg.fit.band_hz[1]:g} Hz"
+            + (f", {len(runs)} runs together" if len(runs) > 1 else ""))
+        runs_fit = None
         try:
-            ident = identify(frf_set, cfg.fit, progress=None if progress is None else bool(progress))
+            if len(runs) > 1:
+                runs_fit = identify_runs(sets, cfg.fit, names=[str(r) for r in runs])
+                ident, frf_set = runs_fit.ident, runs_fit.combined.frf_set
+            else:
+                frf_set = sets[0]
+                ident = identify(frf_set, cfg.fit, progress=None if progress is None else bool(progress))
         except ToolkitError as exc:
-            raise _stage(exc, cfg.records, cfg.file) from None
+            raise _stage(exc, cfg.records if len(runs) == 1 else None, cfg.file) from None
         say(f"[3/4] stringbed: {cfg.cor_tests}" + (f" + {cfg.static_tests}" if cfg.static_tests else ""))
         cor = read_cor_tests(cfg.cor_tests)
         static = read_static_tests(cfg.static_tests) if cfg.static_tests else None
@@ -379,4 +415,5 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
                         modal_replicas=None if mboot is None else mboot.replicas,
                         stringbed_replicas=None if sboot is None else sboot.replicas)
     return CampaignResult(config=cfg, model=model, frf=frf, frf_set=frf_set, identification=ident, stringbed=sb,
-                          skipped=skipped, warnings=tuple(caught), modal_bootstrap=mboot, stringbed_bootstrap=sboot)
+                          skipped=skipped, warnings=tuple(caught), modal_bootstrap=mboot, stringbed_bootstrap=sboot,
+                          runs_fit=runs_fit)
