@@ -45,6 +45,9 @@ def _timedomain(model, xy, cond, **options) -> Prediction:
 #: method name -> ``function(checked RacketModel, points (n, 2), Conditions, **method_options) -> Prediction``
 #: (its names are :data:`impact.conditions.METHODS`, in that order: tests/impact/test_chain.py)
 PREDICTORS = {"approximate": approximate.predict, "timedomain": _timedomain}
+#: each method's options for a batch inside an analysis (a map, replicas, the explorer): no per-point modal
+#: amplitudes, no progress bar of its own
+BATCH_OPTIONS = {"approximate": {"keep_point_amplitudes": False}, "timedomain": {"progress": False}}
 
 
 def _points(points) -> np.ndarray:

@@ -37,7 +37,7 @@ from modalid.errors import InputError
 
 from impact.defaults import DEFAULT_MAP_STEP_M, MAP_QUANTITIES, SENSE  # noqa: F401  (re-exported)
 from impact.analysis.sweetspots import sweet_spots
-from impact.chain import predict
+from impact.chain import BATCH_OPTIONS, predict
 from impact.conditions import Conditions
 from impact.racket import load_racket
 from impact.result import Prediction, QUANTITY_ALIASES
@@ -341,12 +341,13 @@ def predict_points(model, points_m, conditions, progress=None, desc="predict"):
     from tqdm import tqdm
 
     pts = np.asarray(points_m, dtype=float).reshape(-1, 2)
+    options = BATCH_OPTIONS["approximate" if conditions is None else conditions.method]
     if len(pts) <= CHUNK:
-        return predict(model, pts, conditions, keep_point_amplitudes=False)
+        return predict(model, pts, conditions, **options)
     parts = []
     starts = range(0, len(pts), CHUNK)
     for s in tqdm(starts, desc=desc, unit="chunk", disable=None if progress is None else not progress):
-        parts.append(predict(model, pts[s:s + CHUNK], conditions, keep_point_amplitudes=False))
+        parts.append(predict(model, pts[s:s + CHUNK], conditions, **options))
     first = parts[0]
     cols = {k: np.concatenate([p.columns[k] for p in parts]) for k in first.columns}
     flags = tuple(f for p in parts for f in p.flags)

@@ -38,7 +38,7 @@ from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
 from modalid.data.replicas import check_confidence, percentile_interval
-from impact.chain import _points, predict
+from impact.chain import BATCH_OPTIONS, _points, predict
 from impact.racket import load_racket
 
 #: columns that carry an interval (those the replicas move); the issue's five first
@@ -239,8 +239,7 @@ def predict_replicas(model, points, conditions: Conditions | None = None, per_re
         cols = {c: np.full((inputs.n_replicas, len(xy)), np.nan) for c in COLUMNS[:-1]}
         for r in tqdm(range(inputs.n_replicas), desc="replicas", unit="replica", leave=False,
                       disable=None if progress is None else not progress):
-            options = {"keep_point_amplitudes": False} if conditions.method == "approximate" else {"progress": False}
-            p = predict(replica_model(model, inputs, r), xy, conditions, **options)
+            p = predict(replica_model(model, inputs, r), xy, conditions, **BATCH_OPTIONS[conditions.method])
             for c in cols:
                 cols[c][r] = p.columns[c]
         notes = inputs.notes

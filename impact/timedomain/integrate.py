@@ -339,24 +339,31 @@ def fu_at_rows(model, sub, Z0, h, rows, frac):
     return model.deriv(part, model.rk4(part, Z0[:, rows], frac * h[rows]))[4]
 
 
-def _illinois(g, lo, hi, g_lo, g_hi, iters=30, tol=1e-10):
-    """Roots in [lo, hi] of g (vectorised over rows), g(lo) > 0 >= g(hi): the Illinois method (Dowell, Jarratt 1971)."""
-    lo, hi, g_lo, g_hi = lo.copy(), hi.copy(), g_lo.copy(), g_hi.copy()
-    side = np.zeros(lo.size)
+def _illinois(g, lo, hi, g_lo, g_hi, iters=40, tol=1e-10):
+    """First roots in [lo, hi] of g (vectorised over rows), g(lo) > 0 >= g(hi): where g stops being positive.
+
+    The Illinois method (Dowell, Jarratt 1971), with a bisection step wherever the secant would not
+    shrink the bracket (g(hi) = 0 exactly, as a force clipped at zero gives: the first zero is wanted).
+    """
+    lo, hi, g_lo, g_hi = (np.array(a, dtype=float) for a in (lo, hi, g_lo, g_hi))
+    side, same = np.zeros(lo.size), np.zeros(lo.size, int)
     for _ in range(iters):
         den = np.where(g_hi - g_lo != 0, g_hi - g_lo, -1.0)
-        m = np.clip(hi - g_hi * (hi - lo) / den, lo, hi)
+        m = hi - g_hi * (hi - lo) / den
+        secant = (g_hi < 0) & (m > lo) & (m < hi) & (same < 3)   # else bisect: g(hi) = 0, or a slow side
+        m = np.where(secant, m, 0.5 * (lo + hi))
         gm = g(m)
         pos = gm > 0
         lo, g_lo = np.where(pos, m, lo), np.where(pos, gm, g_lo)
         hi, g_hi = np.where(pos, hi, m), np.where(pos, g_hi, gm)
         g_hi = np.where(pos & (side > 0), 0.5 * g_hi, g_hi)          # the end kept twice is halved (Illinois)
         g_lo = np.where(~pos & (side < 0), 0.5 * g_lo, g_lo)
-        side = np.where(pos, 1.0, -1.0)
+        new_side = np.where(pos, 1.0, -1.0)
+        same = np.where(new_side == side, same + 1, 0)
+        side = new_side
         if np.all(hi - lo <= tol):
             break
     return 0.5 * (lo + hi)
-
 
 def _crossing(x0, dx0, x1, dx1, f0, f1, ev_x, ev_f):
     """Fraction s in (0, 1] of the step where the force returns to zero.

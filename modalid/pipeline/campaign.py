@@ -62,6 +62,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
+
 from modalid.errors import InputError, ToolkitError
 from modalid.inputs import input_file
 from modalid.io.tomlfile import load_toml
@@ -298,7 +300,7 @@ def _stage(exc: ToolkitError, file, config_file=None) -> ToolkitError:
     return exc if exc.file else exc.at(file=file)
 
 
-def _provenance(cfg, boot, ident, sb, frf, frf_set):
+def _provenance(cfg, boot, ident, sb, frfs, frf_set, runs_fit=None):
     """The campaign model's provenance: every source file hashed, every stage's settings, the fit quality."""
     sources = [Source.of("campaign", cfg.file), Source.of("properties", cfg.properties)]
     if cfg.points:
@@ -310,20 +312,29 @@ def _provenance(cfg, boot, ident, sb, frf, frf_set):
         sources.append(Source.of("static_tests", cfg.static_tests))
     settings = cfg.settings()
     settings["campaign"]["bootstrap"] = boot.to_dict()        # with the --bootstrap override
-    settings["fit"] = dict(ident.settings)
+    settings["fit"] = dict(ident.settings, **(runs_fit.settings() if runs_fit is not None else {}))
     settings["stringbed"] = dict(sb.settings)
-    if frf is not None:        # the windows used (a force window not given is chosen from the pulses)
-        settings["frf"] = {**cfg.frf.to_dict(), "estimator": frf_set.estimator, "force_window_s": frf.force_window_s,
+    windows = [f.force_window_s for f in frfs if f is not None]
+    if windows:        # the windows used (a force window not given is chosen from the pulses), one per run
+        settings["frf"] = {**cfg.frf.to_dict(), "estimator": frf_set.estimator,
+                           "force_window_s": windows[0] if len(frfs) == 1 else [
+                               None if f is None else f.force_window_s for f in frfs],
                            "exp_window_s": frf_set.exponential_window_tau_s}
     log = frf_set.hits
     quality = {"hits_total": len(log.accepted), "hits_used": int(sum(bool(a) for a in log.accepted)),
                "hits_rejected": [f"point {p} hit {h}: {r}" for p, h, r in
                                  [(p, int(h), r) for p, h, a, r in zip(log.input_point_id, log.hit, log.accepted,
                                                                        log.reason) if not a]],
-               "fit_error_mean": float(ident.fit_error.mean()), "fit_error_max": float(ident.fit_error.max()),
+               "fit_error_mean": float(np.nanmean(ident.fit_error)), "fit_error_max": float(np.nanmax(ident.fit_error)),
                "modes": ident.mode_table(), "stringbed": sb.fit_quality()}
     prov = Provenance(sources=tuple(sources), settings=settings, package_version=__version__, fit_quality=quality)
     return prov
+
+
+def _modal(ident, runs_fit, mboot):
+    """The /modal group: the fit's (or the bootstrap's centre), with the runs' agreement in its extras."""
+    modal = ident.modal_model() if mboot is None else mboot.modal
+    return modal if runs_fit is None else runs_fit.modal_model(modal)
 
 
 def _run_frf_set(run, cfg, bar):
@@ -408,9 +419,9 @@ def run_campaign(folder, progress: bool | None = None, echo: Callable[[str], Non
                 raise _stage(exc, cfg.records, cfg.file) from None
         say(f"[4/4] build: {cfg.properties}")
         caught = [str(w.message) for w in wlist]
-    prov = _provenance(cfg, boot, ident, sb, frf, frf_set)
+    prov = _provenance(cfg, boot, ident, sb, frfs, frf_set, runs_fit)
     model = RacketModel(name=cfg.name or props.name, properties=props,
-                        modal=ident.modal_model() if mboot is None else mboot.modal,
+                        modal=_modal(ident, runs_fit, mboot),
                         stringbed=sb.stringbed, ball=Ball(mass_kg=cfg.stringbed.ball_mass_kg), provenance=prov,
                         modal_replicas=None if mboot is None else mboot.replicas,
                         stringbed_replicas=None if sboot is None else sboot.replicas)

@@ -138,6 +138,18 @@ def test_map_values_are_the_predictions_at_the_grid_points():
 
 
 @pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
+@pytest.mark.filterwarnings("ignore:.*has no dynamic law:modalid.errors.PhysicsWarning")
+def test_a_time_domain_map_is_the_time_domain_at_the_grid_points():
+    """A map by either method goes through the registry with that method's own batch options."""
+    model = flexible()
+    cond = Conditions(ball_speed_m_per_s=12.0, method="timedomain")
+    fm = maps.face_map(model, "V_B", cond, step_m=0.03, spots=False)
+    p = predict(model, fm.grid.points(), cond)
+    assert fm.prediction.method == "timedomain"
+    np.testing.assert_allclose(fm.prediction["V_B"], p["V_B"], rtol=1e-12)
+
+
+@pytest.mark.filterwarnings("ignore:.*mode shapes are extrapolated:modalid.errors.PhysicsWarning")  # sparse rim
 def test_sweet_spots_of_a_flexible_racket():
     model = flexible()
     cond = Conditions()

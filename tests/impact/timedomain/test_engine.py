@@ -244,3 +244,14 @@ def test_invariants_over_random_impacts(f1, phi, zeta, e_bg, v, vr, x, y, hand):
         assert p["ball_exit_speed_m_per_s"][0] == pytest.approx(e * v + (1 + e) * vr, rel=1e-9, abs=1e-9)
         assert p["impulse_n_s"][0] == pytest.approx(p["mean_force_n"][0] * p["contact_time_s"][0], rel=1e-12)
         assert p["peak_force_n"][0] >= p["mean_force_n"][0]
+
+
+@pytest.mark.parametrize("g,root", [(lambda s: 0.3 - s, 0.3), (lambda s: np.maximum(0.3 - s, 0.0), 0.3),
+                                    (lambda s: np.cos(3 * s) - 0.2, np.arccos(0.2) / 3)])
+def test_the_separation_root_finder_finds_the_first_zero(g, root):
+    """The force's root on partial steps (impact.timedomain.integrate._illinois): a simple root, and the first
+    zero of a force clipped at zero (g(hi) = 0 exactly), to the bracket's tolerance."""
+    from impact.timedomain.integrate import _illinois
+    lo, hi = np.zeros(3), np.ones(3)
+    r = _illinois(g, lo, hi, g(lo), g(hi), tol=1e-12)
+    np.testing.assert_allclose(r, root, atol=1e-9)

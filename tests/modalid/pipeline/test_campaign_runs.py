@@ -58,6 +58,11 @@ def test_two_runs_give_the_modes_of_the_one_file(two_runs):
     roles = [s.role for s in r2.model.provenance.sources]
     assert roles.count("hammer_test") == 2                      # every run hashed into the provenance
     assert r2.runs_fit is not None and "run_a.uff, run_b.uff" in "\n".join(r2.summary_lines())
+    # the runs' agreement in /modal and their layout in the provenance, as modalid fit RUN1 RUN2 writes them
+    assert {"run_file", "run_pair_mac", "run_pair_scale_ratio"} <= set(m2.extras)
+    fit = r2.model.provenance.settings["fit"]
+    assert len(fit["runs"]) == 2 and "runs_matrix" in fit
+    assert len(r2.model.provenance.settings["frf"]["force_window_s"]) == 2           # one window per run
 
 
 def test_a_list_of_runs_is_checked_field_by_field(tmp_path):
