@@ -5,9 +5,9 @@ Mode shapes at an impact point
 ------------------------------
 The identified shapes are known at the model's FACE points only; an impact
 anywhere on the face needs phi_jk in between.  :class:`impact.shapes.FaceShapes` interpolates
-them with a **thin-plate-spline radial basis function** (scipy's
+them with a **thin-plate-spline radial basis function** (the interpolant of scipy's
 ``RBFInterpolator``, kernel ``thin_plate_spline``, linear polynomial tail, no
-smoothing).  Why this one:
+smoothing, solved in NumPy: :class:`impact.shapes._Polyharmonic`).  Why this one:
 
 * it is exact at the measured points (an interpolant, not a fit), so a
   prediction at a model point uses the identified shape itself;

@@ -68,7 +68,7 @@ def read_frf_input(path, points=None, progress=True) -> FrfSet:
     """
     path = input_file(path, "FRF set (HDF5) or UFF file")
     kind = detect(path)
-    if kind == "uff":
+    if kind in ("uff", "binary"):        # a binary UFF 58b under another suffix is read as UFF (or refused as none)
         s = read_uff_frf_set(path, points=points, progress=progress)
         check_frf_values(s, file=path)       # a corrupted line is refused, not fitted
         return s
