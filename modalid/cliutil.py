@@ -135,7 +135,9 @@ def _check_paths(inputs, outputs):
 
 def _warning_collector(prog, pending: list):
     def show(message, category, filename, lineno, file=None, line=None):
-        pending.append(f"{prog}: warning: {message}".replace("\n", " "))
+        text = f"{prog}: warning: {message}".replace("\n", " ")
+        if text not in pending:         # the same words from two places of a command are said once
+            pending.append(text)
     return show
 
 

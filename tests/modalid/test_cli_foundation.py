@@ -93,3 +93,25 @@ def test_output_in_a_new_folder_is_made_and_removed_on_failure(tmp_path):
     with atomic_path(out) as tmp:
         tmp.write_bytes(b"whole")
     assert out.read_bytes() == b"whole" and sorted(p.name for p in out.parent.iterdir()) == ["x.h5"]
+
+
+def test_the_same_warning_from_two_places_is_said_once(tmp_path, capsys, monkeypatch):
+    """A command whose stages warn the same words twice prints them once; other words still each once."""
+    import sys
+    import types
+    import warnings
+
+    from modalid.cliutil import run_cli
+    from modalid.errors import PhysicsWarning
+    mod = types.ModuleType("fake_warning_command")
+
+    def run(args):
+        warnings.warn("racket X: the same words", PhysicsWarning)
+        warnings.warn("racket X: the same words", PhysicsWarning)   # another line of the same module
+        warnings.warn("racket Y: other words", PhysicsWarning)
+    mod.configure = lambda p: None
+    mod.run = run
+    monkeypatch.setitem(sys.modules, "fake_warning_command", mod)
+    assert run_cli("prog", "test", {"say": ("fake_warning_command", "warn")}, ["say"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["prog: warning: racket X: the same words", "prog: warning: racket Y: other words"]
