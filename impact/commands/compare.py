@@ -79,7 +79,7 @@ def run(args):
             row.update({k: u[k] for k in extra})
         columns += list(extra)
     write_outputs(comp, out, summary, columns, unc_rows, args.confidence)
-    print(f"compared {len(comp.names)} racket(s) with the reference {comp.reference} "
+    print(f"compared {len(comp.names) - 1} racket(s) with the reference {comp.reference} "
           f"({html.conditions_text(cond)}):")
     for name in comp.names:
         vb = [r for r in comp.summary if r["racket"] == name and r["quantity"] == "ball_exit_speed_m_per_s"]

@@ -81,8 +81,8 @@ class WhatIf:
             line = f"{'mode ' + str(k + 1):<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)"
             if mod is not None and mod.truncation_error.size == len(self.new_frequency_hz):
                 base = int(mod.base_index[k])
-                line += (f", loading {mod.mass_loading[base]:.4f}, est. error -{mod.truncation_error[k] * f1:.2f} Hz "
-                         f"truncation, +-{mod.shape_error[k] * f1:.2f} Hz shape at the masses")
+                line += (f", loading {mod.mass_loading[base]:.4f}, est. error -{_hz(mod.truncation_error[k] * f1)} Hz "
+                         f"truncation, +-{_hz(mod.shape_error[k] * f1)} Hz shape at the masses")
             out.append(line)
         if self.tension_after_n is not None:
             out.append(f"{'string tension':<26} {self.tension_before_n:.1f} -> {self.tension_after_n:.1f} N "
@@ -173,3 +173,9 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
                     tension_before_n=props.string_tension_n if t_after is not None else None,
                     tension_after_n=t_after, tension_fit_error=t_err, notes=tuple(notes))
     return new_model, report
+
+
+def _hz(value) -> str:
+    """A frequency error [Hz] to 0.01 Hz, or to one significant digit when smaller (not "0.00")."""
+    v = float(value)
+    return f"{v:.2f}" if abs(v) >= 0.01 or v == 0 else f"{v:.1g}"

@@ -21,6 +21,11 @@ def _fmt_params(fit: LawFit) -> str:
     return s
 
 
+def _range(a, b) -> str:
+    """'a-b' to 4 decimals, one number when both read the same (a constant e_BG)."""
+    return f"{a:.4f}" if f"{a:.4f}" == f"{b:.4f}" else f"{a:.4f}-{b:.4f}"
+
+
 def summary_lines(r) -> list[str]:
     """Lines of the summary of a :class:`modalid.stringbed.fit.StringBedFit`: e_BG, law with standard errors, range,
     outliers, static vs dynamic."""
@@ -39,7 +44,7 @@ def summary_lines(r) -> list[str]:
                      f"({e.slope_s_per_m:.3e} +- {e.standard_errors['e_bg_slope_s_per_m']:.1e}) s/m * speed "
                      f"(linear; scatter {e.rms:.3f})")
     lines.append(f"  tested speeds {sb.speed_min_m_per_s:.2f}-{sb.speed_max_m_per_s:.2f} m/s "
-                 f"(e_BG {float(sb.e_bg(sb.speed_min_m_per_s)):.4f}-{float(sb.e_bg(sb.speed_max_m_per_s)):.4f}); "
+                 f"(e_BG {_range(float(sb.e_bg(sb.speed_min_m_per_s)), float(sb.e_bg(sb.speed_max_m_per_s)))}); "
                  f"ball {sb.ball_mass_kg * 1e3:.1f} g")
     lines.append(f"  law {r.law_fit.law} from the {r.law_source} fit: {_fmt_params(r.law_fit)}")
     if r.dynamic_fit is not None and r.law_source != "dynamic":
