@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_commands.py [--repeat 3] [--demo] [--only NAME ...]
 
-The figures of issue 23, default settings, medians of ``--repeat`` runs (the command and its
+The everyday commands' figures (README, Speed), default settings, medians of ``--repeat`` runs (the command and its
 baseline in turn, A B A B ..., so that a machine whose speed drifts drifts for both):
 
 =================================  ==========================================================  ======

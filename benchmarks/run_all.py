@@ -14,7 +14,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 BENCHES = [
-    ("the everyday commands as whole processes (issue 23's figures), each against a baseline",
+    ("the everyday commands as whole processes (README, Speed), each against a baseline",
      ["bench_commands.py", "--demo"]),
     ("predictions CSV of the 1 mm grid: write_table vs pandas", ["bench_csv.py"]),
     ("impact predict, 1 mm face grid vs a Python loop", ["bench_predict.py"]),

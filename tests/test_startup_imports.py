@@ -1,8 +1,8 @@
 """What the command line imports: ``--help`` no numerical stage, a command only what it runs.
 
 Each case runs in a fresh interpreter (a subprocess) and lists ``sys.modules`` after the
-command returned; the assertions are on module names, not on timings (issue 23: ``--help``
-of both commands within 0.2 s, which is the start-up of Python plus argparse).
+command returned; the assertions are on module names, not on timings (a light ``--help``
+is the start-up of Python plus argparse; docs/commands.rst says what start-up imports).
 
 The rules, strict so that new options (settings objects, new commands) keep to them:
 

@@ -41,7 +41,7 @@ from modalid.data.replicas import check_confidence, percentile_interval
 from impact.chain import BATCH_OPTIONS, _points, predict
 from impact.racket import load_racket
 
-#: columns that carry an interval (those the replicas move); the issue's five first
+#: columns that carry an interval (those the replicas move); e_r, e, V_B, Tc and E1 first
 INTERVAL_COLUMNS = ("cor", "rebound_power", "ball_exit_speed_m_per_s", "contact_time_s", "vibration_energy_j",
                     "e_bg", "stiffness_n_per_m", "mean_force_n", "peak_force_n", "impulse_n_s", "deformation_m",
                     "ball_deformation_m", "string_deformation_m", "string_bed_energy_j", "twist_angle_rad")

@@ -13,13 +13,13 @@ ratio_to_reference) and a self-contained ``index.html``.  Without
 when the interval of the difference from the reference excludes 0), and the
 command says which differences exceed their uncertainty
 (:func:`impact.views.uncertainty.compare_uncertainty`, docs/uncertainty.rst).  Default conditions: the
-seed's figures (N_s = 56.9 N m, ball 10 m/s).
+conditions of Kawazoe's figures (N_s = 56.9 N m, ball 10 m/s).
 """
 from __future__ import annotations
 
-import os
+from impact.commands.options import (add_condition_arguments, at_racket_file, conditions_from_args, output_folder,
+                                     rackets_and_reference)
 
-from impact.commands.options import add_condition_arguments, conditions_from_args, output_folder
 
 def configure(p):
     from impact.defaults import DEFAULT_MAP_STEP_M as DEFAULT_STEP_M
@@ -34,38 +34,22 @@ def configure(p):
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
 
 
-def _same_file(a, b) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return False
-
-
 def run(args):
     import matplotlib
     matplotlib.use("Agg")
 
     from impact.analysis.compare import SUMMARY_COLUMNS, compare_rackets
-    from impact.racket import load_racket
     from impact.views import html
     from impact.views.compare_page import FILES, write_outputs
 
     out = output_folder(args.output, FILES)
     cond = conditions_from_args(args)
-    models = [load_racket(p) for p in args.rackets]
-    reference = 0
-    if args.reference:
-        same = [i for i, p in enumerate(args.rackets) if _same_file(p, args.reference)]
-        reference = same[0] if same else load_racket(args.reference)
+    models, reference = rackets_and_reference(args)
     from modalid.errors import ToolkitError
     try:
         comp = compare_rackets(models, reference=reference, conditions=cond, step_m=args.grid_step_m)
     except ToolkitError as exc:      # a refusal about one racket names its file
-        files = {f"racket '{m.name}'": p for m, p in zip(models, args.rackets)}
-        if not isinstance(reference, int):
-            files.setdefault(f"racket '{reference.name}'", args.reference)
-        where = next((p for k, p in files.items() if (exc.place or "").startswith(k)), None)
-        raise (exc.at(file=where) if where else exc) from None
+        raise at_racket_file(exc, models, reference, args) from None
     unc_rows = None
     columns = list(SUMMARY_COLUMNS)
     summary = [dict(r) for r in comp.summary]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from impact.commands.options import add_condition_arguments, conditions_from_args
+from impact.commands.options import add_condition_arguments, at_racket_file, conditions_from_args, rackets_and_reference
 
 
 def _speeds(text):
@@ -68,10 +68,7 @@ def checked_speeds(args) -> tuple:
 
 
 def run(args):
-    import os
-
     from impact.analysis.explore_data import explore_data
-    from impact.racket import load_racket
     from impact.views.explore import require_plotly
     from modalid.errors import InputError, ToolkitError
     from modalid.outputs import OutputSet, check_outputs
@@ -85,28 +82,12 @@ def run(args):
     cond = conditions_from_args(args)
     speeds = None if args.ball_speeds is None else checked_speeds(args)
     check_confidence(args.confidence)
-    models = [load_racket(p) for p in args.rackets]
-    reference = 0
-    if args.reference:
-        def same(a, b):
-            try:
-                return os.path.samefile(a, b)
-            except OSError:
-                return False
-        hit = [i for i, p in enumerate(args.rackets) if same(p, args.reference)]
-        if hit:
-            reference = hit[0]
-        else:
-            reference = load_racket(args.reference)
+    models, reference = rackets_and_reference(args)
     try:
         data = explore_data(models, cond, speeds, reference=reference, step_m=args.grid_step_m,
                             confidence=args.confidence)
     except ToolkitError as exc:      # a refusal about one racket names its file
-        named = {f"racket '{m.name}'": f for m, f in zip(models, args.rackets)}
-        if not isinstance(reference, int):
-            named.setdefault(f"racket '{reference.name}'", args.reference)
-        where = next((f for k, f in named.items() if (exc.place or "").startswith(k)), None)
-        raise (exc.at(file=where) if where else exc) from None
+        raise at_racket_file(exc, models, reference, args) from None
     text = data.plot()
     from impact.views import html
     with OutputSet() as outs:

@@ -110,3 +110,31 @@ def output_folder(path, files, place="option -o"):
         raise InputError("exists and is not a folder", file=out, place=place)
     check_outputs(out / f for f in files)
     return out
+
+
+def rackets_and_reference(args):
+    """The rackets of ``args.rackets`` loaded, and the reference: the index of ``--reference`` among them (the same
+    file), the model of ``--reference`` when it is another file, 0 without it."""
+    import os
+
+    from impact.racket import load_racket
+    models = [load_racket(p) for p in args.rackets]
+    if not args.reference:
+        return models, 0
+
+    def same(a, b):
+        try:
+            return os.path.samefile(a, b)
+        except OSError:
+            return False
+    hit = [i for i, p in enumerate(args.rackets) if same(p, args.reference)]
+    return models, (hit[0] if hit else load_racket(args.reference))
+
+
+def at_racket_file(exc, models, reference, args):
+    """A refusal about one racket (place ``racket 'NAME' ...``) with that racket's file named."""
+    files = {f"racket '{m.name}'": p for m, p in zip(models, args.rackets)}
+    if not isinstance(reference, int):
+        files.setdefault(f"racket '{reference.name}'", args.reference)
+    where = next((p for k, p in files.items() if (exc.place or "").startswith(k)), None)
+    return exc.at(file=where) if where else exc

@@ -177,12 +177,7 @@ def _float_cells(a, float_format: str) -> list:
 
 def _cells(values, float_format: str) -> list:
     """The CSV cells of one column, as pandas ``to_csv`` writes them (QUOTE_MINIMAL, NaN empty)."""
-    a = values if isinstance(values, np.ndarray) else np.asarray(values)
-    if a.dtype.kind == "O" and all(v is None or (isinstance(v, (int, float, np.number)) and not isinstance(v, bool))
-                                   for v in a.tolist()):
-        a = np.array([np.nan if v is None else v for v in a.tolist()], dtype=float)   # as pandas: None -> NaN
-    if a.ndim != 1:
-        raise ValueError(f"a column must be one-dimensional, got shape {a.shape}")
+    a = _column(values)
     if a.dtype.kind == "f":
         return _float_cells(a, float_format)
     if a.dtype.kind in "iub":

@@ -412,7 +412,7 @@ def test_a_crash_while_writing_a_set_removes_every_temp_and_keeps_the_old_files(
 def test_sigkill_at_any_moment_of_a_large_write_leaves_no_temp_file_and_a_whole_file(lab):
     """``impact predict --grid-step-m 0.001`` (a CSV of about 17 MB) killed at seeded random moments from the start
     to the end of its write: no temporary file is left beside it, and the output is either the previous file or the
-    whole new one (issue 23)."""
+    whole new one (docs/safety.rst)."""
     import random
     import time
     out = lab / "g.csv"

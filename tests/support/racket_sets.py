@@ -100,7 +100,7 @@ def racket_set(modes, accelerometers=((0.60, 0.115),), n_face=18, n_frame=6, noi
     return s, dict(frequency_hz=fn, damping_ratio=zeta, shape=phi, kinds=kinds)
 
 
-# the racket: 1st torsion 3 % below the 2nd bending
+# a racket whose 1st torsion lies 3 % below its 2nd bending (a close bending/torsion pair)
 RACKET = [("B1", 150.0, 0.010), ("T1", 412.0, 0.008), ("B2", 424.0, 0.009), ("B3", 760.0, 0.011),
           ("T2", 905.0, 0.012), ("B4", 1080.0, 0.013)]
 # an EOS120A-like racket, 60 FRFs: 391 Hz torsion next to 378.5 Hz bending

@@ -283,7 +283,7 @@ def test_the_page_in_a_browser_shows_every_racket_and_the_predicted_values(tmp_p
 
 
 def test_four_rackets_at_three_ball_speeds_weigh_at_most_ten_megabytes(tmp_path, capsys):
-    """The issue's budget, at the default grid step, one racket with intervals (the demo's page is 7.8 MB)."""
+    """The page's budget of 10 MB (docs/explore.rst), at the default grid step, one racket with intervals (the demo's page is 7.8 MB)."""
     big = dict(head_semi_axis_long_m=0.175, head_semi_axis_cross_m=0.135)       # EOS120A's head, the largest
     models = [with_replicas(flexible(name="reps")), light(), flexible(name="f2", e_bg=0.75),
               is10(name="big", **big)]

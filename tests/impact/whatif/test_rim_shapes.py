@@ -198,7 +198,7 @@ def test_a_mass_on_a_measured_frame_point_uses_the_measured_shape(rim_models):
 
 
 def test_a_mass_between_a_face_point_and_a_frame_point():
-    """The issue's case: tape between the last face point on the axis and the measured tip point of the
+    """Tape between the last face point on the axis and the measured tip point of the
     sample campaign.  The face spline extrapolated there (0.3-1 % off on the second bending mode, no
     warning); the field interpolates between the two points: within 0.1 % and no warning."""
     for folder in wt.FOLDERS:

@@ -1,4 +1,4 @@
-"""Automatic identification on the cases that make a racket a racket (issue 12), against known truth.
+"""Automatic identification on the cases that make a racket a racket, against known truth.
 
 Tolerances (racket sets of :mod:`racket_sets`: 1 % complex noise of each FRF's RMS, 0.5 Hz lines,
 band 60-1150 Hz, default settings): frequency within 0.3 %, damping within 25 %, MAC > 0.98, mass

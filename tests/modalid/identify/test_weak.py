@@ -1,4 +1,4 @@
-"""Identification on lab set-ups (issue 21): a mode weak at the reference, one mode reported once, any structure.
+"""Identification on lab set-ups: a mode weak at the reference, one mode reported once, any structure.
 
 Truth: the racket sets of :mod:`racket_sets` and the beams of :mod:`lab_sets` (seeded noise, default
 settings).  Tolerances as in test_identify_selection.py: frequency within 0.3 %, damping within 25 %,
