@@ -88,15 +88,22 @@ def test_a_perfect_model_has_zero_difference(tmp_path):
     assert rep.stats("approximate")["rms"] < 1e-12 and abs(rep.stats("approximate")["largest"]) < 1e-12
 
 
-def test_impact_report_writes_csv_figures_and_page(tmp_path, capsys):
-    import matplotlib.pyplot as plt
-
+def reported(tmp_path):
+    """The flexible racket, the folder ``impact report`` wrote for its tests, and the predicted e (measured = e -
+    OFFSETS)."""
     model = flexible()
     mfile = write_model(tmp_path / "racket.h5", model)
     e = at_rest(model, POINTS, SPEEDS)
     csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e - OFFSETS) * SPEEDS)
     out = tmp_path / "rep"
     assert main(["report", str(mfile), "--rebound-tests", str(csv), "-o", str(out)]) == 0
+    return model, out, e
+
+
+def test_impact_report_writes_csv_figures_and_page(tmp_path, capsys):
+    import matplotlib.pyplot as plt
+
+    model, out, e = reported(tmp_path)
     assert plt.get_fignums() == []
     assert sorted(p.name for p in out.iterdir()) == ["centreline.png", "index.html", "rebound_report.csv",
                                                      "scatter.png"]
@@ -169,12 +176,7 @@ out.hot = Array.from(document.querySelectorAll("circle.hot")).map(c => c.id);
 def test_report_rows_link_to_their_points_on_the_face(tmp_path, capsys):
     from tests.support.browser import run_page
 
-    model = flexible()
-    mfile = write_model(tmp_path / "racket.h5", model)
-    e = at_rest(model, POINTS, SPEEDS)
-    csv = write_tests(tmp_path / "reb.csv", POINTS, SPEEDS, (e - OFFSETS) * SPEEDS)
-    out = tmp_path / "rep"
-    assert main(["report", str(mfile), "--rebound-tests", str(csv), "-o", str(out)]) == 0
+    model, out, _ = reported(tmp_path)
     got = run_page(out / "index.html", LINKS_JS, tmp_path / "browser")
     assert "exception" not in got, got.get("exception")
     assert got["errors"] == []
