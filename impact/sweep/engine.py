@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from impact.result import COLUMNS
-from impact.chain import predict
+from impact.chain import BATCH_OPTIONS, predict
 from impact.racket import load_racket
 from impact.sweep.store import ChunkStore
 from impact.whatif import apply_edits, check_masses
@@ -40,8 +40,8 @@ from impact.whatif.tension import check_retension
 from modalid import __version__
 from modalid.inputs import sha256_of
 
-#: each method's options in a sweep's workers (one process a worker, no bars)
-METHOD_OPTIONS = {"approximate": {"keep_point_amplitudes": False}, "timedomain": {"workers": 1, "progress": False}}
+#: each method's options in a sweep's workers: the batch options, and one process a worker (Dask spreads them)
+METHOD_OPTIONS = {**BATCH_OPTIONS, "timedomain": {**BATCH_OPTIONS["timedomain"], "workers": 1}}
 from impact.sweep.spec import Variant, conditions_of, default_chunk_rows, fingerprint, resolve_points
 from modalid.errors import InputError, PhysicsWarning
 
