@@ -3,7 +3,7 @@ function) runs down the floors below, or stays in its own package; no module imp
 through others (no circle); ``modalid`` never imports ``impact``.
 
 The floors, bottom first (a module belongs to the first pattern that matches its dotted name):
-base (errors, units, inputs, outputs, hdf5, ranges, cliutil), physics (laws and the shared contact
+base (errors, units, inputs, outputs, hdf5, ranges, cliutil, workers), physics (laws and the shared contact
 equations, FRF kinds and synthesis), data, io, model (the schema), the stages (frf, stringbed,
 identify), simulate, pipeline, the commands; then impact: physics, the methods (approximate, time
 domain), the chain with its registry, analysis, views, what-if and sweeps, the commands, and the
@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[1]
 # (floor, patterns); a pattern ending in ".*" matches a package and its modules
 FLOORS = [
     ("base", ["modalid", "modalid.errors", "modalid.units", "modalid.inputs", "modalid.outputs", "modalid.hdf5",
-              "modalid.ranges", "modalid.cliutil", "modalid.base", "modalid.base.*"]),
+              "modalid.ranges", "modalid.cliutil", "modalid.workers", "modalid.base", "modalid.base.*"]),
     ("physics", ["modalid.laws", "modalid.physics", "modalid.physics.*", "modalid.synth"]),
     ("data", ["modalid.data", "modalid.data.*", "modalid.settings", "modalid.settings.*"]),
     ("io", ["modalid.io", "modalid.io.*"]),

@@ -4,7 +4,8 @@
 a :class:`concurrent.futures.ProcessPoolExecutor` (fork start method where available: the
 workers inherit the imported modules, so a pool of 2 starts in a few tens of milliseconds).
 A plain pool's workers outlive a parent killed by SIGKILL or SIGTERM -- they wait on the
-task queue forever (two orphans were measured so).  Here every worker, as it starts:
+task queue forever (two orphans were measured so).  Here every worker, as it starts
+(:func:`modalid.workers.die_with_parent`, shared with the plots' helper of ``modalid fit``):
 
 * asks the Linux kernel for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``),
   and exits at once if the parent is already gone (the race between fork and prctl);
@@ -21,42 +22,10 @@ impacts in its worker's own process (``workers=1``).
 """
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
-import signal
-import sys
-import threading
 from concurrent.futures import ProcessPoolExecutor
 
-PR_SET_PDEATHSIG = 1
-WATCHDOG_PERIOD_S = 0.5
-
-
-def _parent_death_signal() -> bool:
-    """Ask for SIGKILL when the parent dies (Linux); True when the kernel accepted it."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
-        return libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
-    except (OSError, AttributeError):      # pragma: no cover - no libc / no prctl
-        return False
-
-
-def _watchdog(parent_pid: int) -> None:
-    event = threading.Event()
-    while not event.wait(WATCHDOG_PERIOD_S):
-        if os.getppid() != parent_pid:
-            os._exit(1)
-
-
-def worker_init(parent_pid: int) -> None:
-    """Initializer of a worker process: die with the parent (module doc)."""
-    _parent_death_signal()
-    if os.getppid() != parent_pid:          # the parent died before prctl took effect
-        os._exit(1)
-    threading.Thread(target=_watchdog, args=(parent_pid,), daemon=True, name="parent-watchdog").start()
+from modalid.workers import die_with_parent as worker_init     # the initializer of every worker (module doc)
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:

@@ -85,7 +85,8 @@ def test_watchdog_alone_ends_the_workers(tmp_path):
     script.write_text(textwrap.dedent("""
         import time
         import impact.timedomain.pool as pool
-        pool._parent_death_signal = lambda: False      # the portable path only
+        import modalid.workers
+        modalid.workers._parent_death_signal = lambda: False      # the portable path only
         pool.run_in_pool(time.sleep, [60, 60], 2)
     """))
     alive = _children_then_kill([sys.executable, str(script)], signal.SIGKILL)
