@@ -1,21 +1,15 @@
 """Plots of a modal fit (adapters over :class:`modalid.identify.pipeline.Identification`).
 
 Every function draws on ``ax`` (a new figure when None) and returns the axes;
-:func:`save_fit_plots` writes the set of ``modalid fit --plots DIR``.
+:mod:`modalid.identify.fit_plots` makes the pages of ``modalid fit --plots DIR`` of them.
 Frequencies in Hz, shapes in 1/sqrt(kg) (or unscaled), display units only.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from modalid.data import FRF_UNITS
-from modalid.outputs import FAST_PNG
 from modalid.identify.metrics import auto_mac
-
-#: FRFs drawn on one page of ``frf_fit*.png`` (each with magnitude and phase)
-FRF_FIT_PER_PAGE = 12
 
 STATUS_STYLE = {"o": ("o", "0.75", "new"), "f": ("x", "tab:orange", "frequency"),
                 "d": ("+", "tab:blue", "frequency + damping"), "v": ("^", "tab:purple", "frequency + vector"),
@@ -40,8 +34,7 @@ def plot_stabilization(ident, ax=None):
             ax.scatter(d.frequency_hz[m], orders[d.order_index[m]], marker=marker, s=12 if code != "s" else 14,
                        facecolors="none" if marker in "os^" else color, edgecolors=color if marker in "os^" else None,
                        linewidths=0.8, label=label)
-    for k, f in enumerate(ident.natural_frequency_hz):
-        ax.axvline(f, color="k", lw=0.6, ls=":")
+    ax.vlines(ident.natural_frequency_hz, 0, 1, transform=ax.get_xaxis_transform(), color="k", lw=0.6, ls=":")
     sel = d.order_index[ident.selection.index]
     ax.scatter(d.frequency_hz[ident.selection.index], orders[sel], marker="*", s=90, c="red", label="selected",
                zorder=5)
@@ -52,6 +45,7 @@ def plot_stabilization(ident, ax=None):
     f = ident.residue_fit.frequency_hz
     s = np.abs(ident.frf_set.frf[np.isin(ident.frf_set.frequency_hz, f)]).sum(axis=(1, 2))
     ax2.semilogy(f, s, color="0.3", lw=0.8, label="sum of |H| over all FRFs")
+    _plain_log_axis(ax2)
     kind = ident.frf_set.frf_kind
     ax2.set_ylabel(f"sum of |H| [{FRF_UNITS[kind]}] ({kind})")
     # the legend sits above the axes, outside the data (one row)
@@ -68,6 +62,14 @@ def _plain_log_axis(ax):
     from matplotlib.ticker import FuncFormatter, NullLocator
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.0e}"))
     ax.yaxis.set_minor_locator(NullLocator())
+
+
+def _few_ticks(ax, n=4):
+    """At most ``n`` + 1 ticks a side (matplotlib makes every tick an object of five artists: a page of panels
+    spends most of its drawing time on them)."""
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(n))
+    ax.yaxis.set_major_locator(MaxNLocator(n))
 
 
 def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, ylabel=True):
@@ -190,16 +192,16 @@ def plot_mode_shape(ident, k, ax=None, colorbar=True):
             ax.plot(hx, np.zeros_like(hx), color="0.4", lw=1)
         tri = face_triangulation(xy, face)
         if tri is not None:
-            ax.tricontourf(tri, phi[face], levels=np.linspace(-lim, lim, 17), cmap="RdBu_r", alpha=0.85)
+            ax.tripcolor(tri, phi[face], shading="gouraud", cmap="RdBu_r", vmin=-lim, vmax=lim)
         sc = ax.scatter(xy[:, 0], xy[:, 1], c=phi, cmap="RdBu_r", vmin=-lim, vmax=lim, edgecolors="k", s=28,
                         zorder=3)
         ax.set_aspect("equal")
+        _few_ticks(ax)
         ax.set_xlabel("x from the butt [m]")
         ax.set_ylabel("y [m]")
-        if colorbar:
-            from mpl_toolkits.axes_grid1 import make_axes_locatable
-            cax = make_axes_locatable(ax).append_axes("right", size="3%", pad=0.08)
-            ax.figure.colorbar(sc, cax=cax, label=f"phi [{unit}]")
+        if colorbar:           # an inset follows the panel's box after set_aspect: the bar is as tall as the panel
+            cax = ax.inset_axes((1.02, 0.0, 0.025, 1.0))
+            ax.figure.colorbar(sc, cax=cax, label=f"phi [{unit}]", ticks=[-lim, 0.0, lim], format="%.3g")
     ax.set_title(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz, zeta {ident.damping_ratio[k]:.4f}",
                  fontsize=10)
     return ax
@@ -223,58 +225,3 @@ def frf_fit_pairs(frf_set) -> list[tuple[int, int]]:
     pairs += [(o, i) for o in range(len(s.output_point_id)) for i in range(len(s.input_point_id))
               if (o, i) not in pairs and meas[o, i]]
     return pairs
-
-
-def frf_fit_figure(ident, pairs):
-    """One page of FRF fits: magnitude over phase for each (output, input) pair (one legend for the page)."""
-    import matplotlib.pyplot as plt
-    nc = min(3, len(pairs))
-    nr = int(np.ceil(len(pairs) / nc))
-    fig = plt.figure(figsize=(5.0 * nc, 4.2 * nr))
-    outer = fig.add_gridspec(nr, nc, hspace=0.45, wspace=0.32, left=0.06, right=0.98, top=0.96, bottom=0.05)
-    for n, (o, i) in enumerate(pairs):
-        inner = outer[n // nc, n % nc].subgridspec(2, 1, height_ratios=(2.2, 1.0), hspace=0.08)
-        ax = fig.add_subplot(inner[0])
-        pax = fig.add_subplot(inner[1], sharex=ax)
-        plot_frf_fit(ident, o, i, ax, phase_ax=pax, legend=False)
-        if n == 0:
-            fig.legend(*ax.get_legend_handles_labels(), loc="upper right", fontsize=8, ncol=2)
-    return fig
-
-
-def save_fit_plots(ident, folder, outs) -> list[Path]:
-    """Write stabilization.png, frf_fit.png (and frf_fit_2.png, ... when there are more than
-    :data:`FRF_FIT_PER_PAGE` FRFs), auto_mac.png and mode_shapes.png into ``folder`` via an OutputSet."""
-    import matplotlib.pyplot as plt
-
-    folder = Path(folder)
-    written = []
-
-    def save(fig, name):
-        path = folder / name
-        fig.savefig(outs.add(path), dpi=110, format="png", pil_kwargs=FAST_PNG)
-        plt.close(fig)
-        written.append(path)
-
-    fig, ax = plt.subplots(figsize=(10, 6))
-    plot_stabilization(ident, ax)
-    fig.tight_layout()
-    save(fig, "stabilization.png")
-
-    pairs = frf_fit_pairs(ident.frf_set)
-    pages = [pairs[k:k + FRF_FIT_PER_PAGE] for k in range(0, len(pairs), FRF_FIT_PER_PAGE)]
-    for n, page in enumerate(pages):       # every FRF on some page: frf_fit.png, frf_fit_2.png, ...
-        save(frf_fit_figure(ident, page), "frf_fit.png" if n == 0 else f"frf_fit_{n + 1}.png")
-
-    fig, ax = plt.subplots(figsize=(6, 5))
-    plot_auto_mac(ident, ax)
-    save(fig, "auto_mac.png")
-
-    n = ident.n_modes
-    nr, nc = mode_grid(n)
-    fig, axes = plt.subplots(nr, nc, figsize=(7.0 * nc, 3.2 * nr), squeeze=False)
-    for k, ax in enumerate(axes.ravel()):
-        plot_mode_shape(ident, k, ax)
-    fig.tight_layout()
-    save(fig, "mode_shapes.png")
-    return written

@@ -105,59 +105,150 @@ def pole_explanations(ident) -> tuple:
     return cluster_of, words, info
 
 
-def stabilisation_figure(ident):
-    """The plotly Figure of the interactive stabilisation diagram."""
-    import plotly.graph_objects as go
-
+def stabilisation_figure(ident) -> dict:
+    """The plotly figure of the interactive stabilisation diagram, as the dict plotly.js draws (``data``,
+    ``layout``): built without plotly's Python classes, whose checks of every property cost more than the
+    fit's plots (:func:`write_page`)."""
     d = ident.diagram
     orders = np.asarray(d.orders, dtype=float)[d.order_index]
     vec = np.asarray(d.vectors)
     pole_mpc = np.where(np.any(vec != 0, axis=1), mpc(vec.T), np.nan) if vec.size else np.full(orders.size, np.nan)
     cluster_of, words, _ = pole_explanations(ident)
-    fig = go.Figure()
     f = ident.residue_fit.frequency_hz
     s = np.abs(ident.frf_set.frf[np.isin(ident.frf_set.frequency_hz, f)]).sum(axis=(1, 2))
     kind = ident.frf_set.frf_kind
-    fig.add_trace(go.Scatter(x=f, y=s, yaxis="y2", mode="lines", line=dict(color="#888", width=1),
-                             name="sum of |H| over all FRFs", hovertemplate="%{x:.2f} Hz: %{y:.4g}<extra></extra>",
-                             meta={"role": "frf"}))
+    data = [dict(type="scatter", x=f, y=s, yaxis="y2", mode="lines", line=dict(color="#888", width=1),
+                 name="sum of |H| over all FRFs", hovertemplate="%{x:.2f} Hz: %{y:.4g}<extra></extra>",
+                 meta={"role": "frf"})]
     for code, (symbol, color) in STATUS_STYLE.items():
         m = np.flatnonzero(d.status == code)
         if not m.size:
             continue
-        custom = np.column_stack([d.damping_ratio[m] * 100, pole_mpc[m], orders[m], cluster_of[m] + 1, m]).tolist()
-        text = [words[i] for i in m]
-        fig.add_trace(go.Scatter(
-            x=d.frequency_hz[m], y=orders[m], mode="markers", name=STATUS_WORDS[code], text=text, customdata=custom,
+        custom = np.column_stack([d.damping_ratio[m] * 100, pole_mpc[m], orders[m], cluster_of[m] + 1, m])
+        data.append(dict(
+            type="scatter", x=d.frequency_hz[m], y=orders[m], mode="markers", name=STATUS_WORDS[code],
+            text=[words[i] for i in m], customdata=custom,
             marker=dict(symbol=symbol, color=color, size=7, line=dict(width=1.2, color=color)),
             hovertemplate=("%{x:.3f} Hz, damping %{customdata[0]:.3f} %, MPC %{customdata[1]:.3f}, order "
                            "%{customdata[2]:.0f}<br>" + STATUS_WORDS[code] + "<br>%{text}<extra></extra>"),
             meta={"role": "poles", "status": code}))
     idx = np.asarray(ident.selection.index, dtype=int)
-    fig.add_trace(go.Scatter(x=d.frequency_hz[idx], y=orders[idx], mode="markers", name="selected",
-                             marker=dict(symbol="star", size=14, color="red", line=dict(color="black", width=1)),
-                             text=[f"mode {k + 1}: {fn:.3f} Hz, damping {100 * z:.3f} %, MPC {m:.3f}"
-                                   for k, (fn, z, m) in enumerate(zip(ident.natural_frequency_hz,
-                                                                      ident.damping_ratio, ident.mpc))],
-                             hovertemplate="%{text}<extra>selected</extra>", meta={"role": "selected"}))
-    shapes = [dict(type="line", xref="x", yref="paper", x0=fn, x1=fn, y0=0, y1=1,
-                   line=dict(color="black", width=0.8, dash="dot")) for fn in ident.natural_frequency_hz]
-    fig.update_layout(
-        title=f"Stabilisation diagram ({ident.pole_set.method}): {ident.n_modes} mode(s) in "
-              f"{ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz",
-        xaxis=dict(title="frequency [Hz]", range=list(ident.band_hz)),
-        yaxis=dict(title="model order [pole pairs]"),
-        yaxis2=dict(title=f"sum of |H| [{FRF_UNITS[kind]}] ({kind})", overlaying="y", side="right", type="log", tickformat=".2g",
-                    showgrid=False),
-        shapes=shapes, hovermode="closest", legend=dict(orientation="h", y=-0.15), height=680,
-        margin=dict(l=60, r=80, t=60, b=40), plot_bgcolor="white")
-    return fig
+    data.append(dict(type="scatter", x=d.frequency_hz[idx], y=orders[idx], mode="markers", name="selected",
+                     marker=dict(symbol="star", size=14, color="red", line=dict(color="black", width=1)),
+                     text=[f"mode {k + 1}: {fn:.3f} Hz, damping {100 * z:.3f} %, MPC {m:.3f}"
+                           for k, (fn, z, m) in enumerate(zip(ident.natural_frequency_hz,
+                                                              ident.damping_ratio, ident.mpc))],
+                     hovertemplate="%{text}<extra>selected</extra>", meta={"role": "selected"}))
+    layout = dict(
+        title=dict(text=f"Stabilisation diagram ({ident.pole_set.method}): {ident.n_modes} mode(s) in "
+                        f"{ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz"),
+        xaxis=dict(title=dict(text="frequency [Hz]"), range=list(ident.band_hz)),
+        yaxis=dict(title=dict(text="model order [pole pairs]")),
+        yaxis2=dict(title=dict(text=f"sum of |H| [{FRF_UNITS[kind]}] ({kind})"), overlaying="y", side="right",
+                    type="log", tickformat=".2g", showgrid=False),
+        shapes=_frequency_lines(ident.natural_frequency_hz), hovermode="closest",
+        legend=dict(orientation="h", y=-0.15), height=680, margin=dict(l=60, r=80, t=60, b=40),
+        plot_bgcolor="white")
+    return {"data": data, "layout": layout}
+
+
+def _frequency_lines(frequency_hz, yref="paper") -> list:
+    return [dict(type="line", xref="x", yref=yref, x0=fn, x1=fn, y0=0, y1=1,
+                 line=dict(color="black", width=0.8, dash="dot")) for fn in frequency_hz]
+
+
+def _plain(obj):
+    """JSON of what :mod:`json` does not know: arrays as lists (NaN as null), NumPy scalars as numbers."""
+    if isinstance(obj, np.ndarray):
+        if obj.dtype.kind == "f" and not np.all(np.isfinite(obj)):
+            return np.where(np.isfinite(obj), obj, None).tolist()
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"cannot write {type(obj).__name__} into a page")
+
+
+def plotly_js() -> str:
+    """The text of plotly.js of the installed plotly package (inlined: the page opens offline)."""
+    from importlib.resources import files
+    return (files("plotly") / "package_data" / "plotly.min.js").read_text(encoding="utf-8")
+
+
+def write_page(figure: dict, path, div_id: str, title: str = "") -> None:
+    """Write ``figure`` (a dict of ``data`` and ``layout``, what ``Plotly.newPlot`` takes) as one self-contained
+    page, plotly.js inlined, to ``path``.
+
+    The page is written directly rather than through ``plotly.io.to_html``, whose first call (plotly's
+    imports and JSON encoders) cost about as much as drawing a PNG figure; NaN becomes null, as plotly's own
+    encoder does, and "</" is escaped so that no text can end the script.
+    """
+    import json
+
+    def js(obj):
+        return json.dumps(obj, default=_plain, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    height = figure.get("layout", {}).get("height")
+    style = f"height:{height}px; width:100%;" if height else "height:100vh; width:100%;"
+    config = {"displaylogo": False, "responsive": True}
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(f'<!doctype html>\n<html>\n<head>\n<meta charset="utf-8" />\n<title>{title or div_id}</title>\n'
+                 "<script>window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n<script>")
+        fh.write(plotly_js())
+        fh.write(f'</script>\n</head>\n<body>\n<div id="{div_id}" class="plotly-graph-div" style="{style}"></div>\n'
+                 f'<script>Plotly.newPlot("{div_id}", {js(figure.get("data", []))}, {js(figure.get("layout", {}))}, '
+                 f"{js(config)});</script>\n</body>\n</html>\n")
+
+
+def frf_fit_page(ident) -> dict:
+    """The plotly figure of ``frf_fit.html``: every measured FRF (a menu picks it), magnitude |H| on a log axis over
+    the phase [deg], measured and synthesised, the natural frequencies as dotted lines.
+
+    Four traces a FRF (``meta``: role "measured" / "synthesised", part "magnitude" / "phase", the pair's index
+    into :func:`modalid.identify.plots.frf_fit_pairs`); the first FRF (a driving point when there is one) shows.
+    """
+    from modalid.identify.plots import frf_fit_pairs
+    rf, s = ident.residue_fit, ident.frf_set
+    f = rf.frequency_hz
+    mask = np.isin(s.frequency_hz, f)
+    pairs = frf_fit_pairs(s)
+    unit = FRF_UNITS[s.frf_kind]
+    data, labels = [], []
+    for k, (o, i) in enumerate(pairs):
+        drive = " (driving point)" if s.output_point_id[o] == s.input_point_id[i] else ""
+        labels.append(f"out {s.output_point_id[o]} / in {s.input_point_id[i]}{drive}, fit error "
+                      f"{rf.fit_error[o, i]:.1e}")
+        for role, h, style in (("measured", s.frf[mask, o, i], dict(color="#333", width=1.2)),
+                               ("synthesised", rf.synthesized[:, o, i], dict(color="#d62728", width=1.2,
+                                                                             dash="dash"))):
+            for part, y, axis, fmt in (("magnitude", np.abs(h), "y", "%{y:.4g} " + unit),
+                                       ("phase", np.degrees(np.angle(h)), "y2", "%{y:.1f} deg")):
+                data.append(dict(type="scatter", x=f, y=y, yaxis=axis, mode="lines", line=style, name=role,
+                                 legendgroup=role, showlegend=part == "magnitude", visible=k == 0,
+                                 hovertemplate=f"%{{x:.2f}} Hz: {fmt}<extra>{role}</extra>",
+                                 meta={"role": role, "part": part, "pair": k}))
+    n = len(pairs)
+    buttons = [dict(label=labels[k], method="update",
+                    args=[{"visible": [j // 4 == k for j in range(4 * n)]},
+                          {"title.text": f"FRF fit: {labels[k]}"}]) for k in range(n)]
+    layout = dict(
+        title=dict(text=f"FRF fit: {labels[0]}" if labels else "FRF fit"),
+        xaxis=dict(title=dict(text="frequency [Hz]"), range=list(ident.band_hz), anchor="y2"),
+        yaxis=dict(title=dict(text=f"|H| [{unit}] ({s.frf_kind})"), type="log", domain=[0.36, 1.0],
+                   exponentformat="e"),
+        yaxis2=dict(title=dict(text="phase [deg]"), range=[-180, 180], tickvals=[-180, -90, 0, 90, 180],
+                    domain=[0.0, 0.3], matches=None),
+        shapes=_frequency_lines(ident.natural_frequency_hz),
+        updatemenus=[dict(buttons=buttons, direction="down", x=0.0, xanchor="left", y=1.12, yanchor="bottom",
+                          showactive=True)],
+        hovermode="x unified", height=720, margin=dict(l=70, r=30, t=110, b=50), plot_bgcolor="white",
+        legend=dict(orientation="h", x=1.0, xanchor="right", y=1.02, yanchor="bottom"))
+    return {"data": data, "layout": layout}
+
+
+def write_frf_fit_html(ident, path) -> None:
+    """Write every FRF fit, magnitude and phase (self-contained HTML, :func:`frf_fit_page`) to ``path``."""
+    write_page(frf_fit_page(ident), path, "frf_fit", "FRF fits")
 
 
 def write_stabilisation_html(ident, path) -> None:
     """Write the interactive stabilisation diagram (self-contained HTML) to ``path``."""
-    fig = stabilisation_figure(ident)
-    text = fig.to_html(include_plotlyjs=True, full_html=True, div_id="stabilisation",
-                       config={"displaylogo": False, "responsive": True})
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write(text)
+    write_page(stabilisation_figure(ident), path, "stabilisation", "stabilisation diagram")

@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 from modalid.frf.plots import plot_frf, plot_hits, pulse_window_ms  # noqa: E402
 from modalid.frf.hits import check_hits  # noqa: E402
-from modalid.identify import plots  # noqa: E402
+from modalid.identify import fit_plots, plots, plots_frf  # noqa: E402
 from modalid.identify.pipeline import identify  # noqa: E402
 from modalid.settings import FitSettings  # noqa: E402
 from modalid.io.records import Hit  # noqa: E402
@@ -47,21 +47,74 @@ def test_stabilisation_legend_is_off_the_data_and_the_right_axis_has_a_unit(iden
     assert ax.get_xlabel() == "frequency [Hz]" and "[pole pairs]" in ax.get_ylabel()
 
 
-def test_frf_fit_pages_hold_every_frf_with_magnitude_unit_and_phase(ident, tmp_path):
+def test_stabilisation_draws_every_pole_once_and_marks_every_selected_pole(ident):
+    fig, ax = plt.subplots(figsize=(10, 6))
+    plots.plot_stabilization(ident, ax)
+    d = ident.diagram
+    by_label = {c.get_label(): c.get_offsets() for c in ax.collections}
+    statuses = [lab for _, (_, _, lab) in plots.STATUS_STYLE.items() if lab in by_label]
+    assert sum(len(by_label[s]) for s in statuses) == d.frequency_hz.size        # one marker a pole
+    sel = np.asarray(by_label["selected"])
+    idx = np.asarray(ident.selection.index)
+    np.testing.assert_allclose(sel[:, 0], d.frequency_hz[idx], rtol=1e-12)
+    np.testing.assert_array_equal(sel[:, 1], np.asarray(d.orders)[d.order_index[idx]])
+    assert sel.shape[0] == ident.n_modes
+
+
+def _grid_curves(ident, pairs, collection):
+    """The drawn |H| of every cell of the small multiples, mapped back from the cell (plots_frf.cell_curves)."""
+    nr, nc = plots_frf.grid_shape(len(pairs))
+    ranges = plots_frf.cell_ranges(ident, pairs)
+    out = []
+    for k, seg in enumerate(collection.get_segments()):
+        row = k // nc
+        lo, hi = ranges[k]
+        u = (seg[:, 1] - (-row - 1 + plots_frf.CELL_Y[0])) / (plots_frf.CELL_Y[1] - plots_frf.CELL_Y[0])
+        out.append(10.0 ** (lo + u * (hi - lo)))
+    return out
+
+
+def test_frf_fit_page_holds_every_frf_and_its_synthesis_with_unit_and_phase(ident, tmp_path):
     pairs = plots.frf_fit_pairs(ident.frf_set)
     assert len(pairs) == 16 and pairs[0] == (0, ident.frf_set.input_point_id.index("P12"))   # driving point first
-    fig = plots.frf_fit_figure(ident, pairs[:plots.FRF_FIT_PER_PAGE])
-    mags = [a for a in fig.axes if a.get_ylabel().startswith("|H| [")]
+    fig = plots_frf.frf_fit_figure(ident)
+    rf, s = ident.residue_fit, ident.frf_set
+    # on top: the driving point, then the worst fits, magnitude [unit] over phase
+    top = plots_frf.detail_pairs(s, rf.fit_error, pairs)
+    errs = np.array([rf.fit_error[o, i] for o, i in pairs])
+    worst = pairs[int(np.argmax(errs))]
+    assert top[0] == pairs[0] and worst in top and len(top) == plots_frf.DETAIL_PANELS
+    mags = [a for a in fig.axes if a.get_title().startswith(("driving point:", "worst fit:"))]
+    assert len(mags) == len(top) and mags[0].get_ylabel() == "|H| [m/s^2/N]"
     phases = [a for a in fig.axes if a.get_ylabel() == "phase [deg]"]
-    assert len(mags) == len(phases) == plots.FRF_FIT_PER_PAGE
-    assert all(a.get_ylabel() == "|H| [m/s^2/N]" for a in mags)
+    assert len(phases) == len(top)
     assert all(a.get_ylim() == (-180, 180) and a.get_xlabel() == "frequency [Hz]" for a in phases)
     assert all(len(a.lines) == 2 for a in phases)               # measured and synthesised phase
+    # below: every FRF once, measured and synthesised, as drawn equal to the data within the pixel-free mapping
+    grid = [a for a in fig.axes if any(c.get_label() == "synthesised" for c in a.collections)][0]
+    coll = {c.get_label(): c for c in grid.collections}
+    mask = np.isin(s.frequency_hz, rf.frequency_hz)
+    assert len(coll["measured"].get_segments()) == len(coll["synthesised"].get_segments()) == len(pairs)
+    ranges = plots_frf.cell_ranges(ident, pairs)
+    for k, ((o, i), m, y) in enumerate(zip(pairs, _grid_curves(ident, pairs, coll["measured"]),
+                                           _grid_curves(ident, pairs, coll["synthesised"]))):
+        np.testing.assert_allclose(m, np.abs(s.frf[mask, o, i]), rtol=1e-9)
+        want = np.clip(np.abs(rf.synthesized[:, o, i]), 10 ** ranges[k][0], 10 ** ranges[k][1])
+        np.testing.assert_allclose(y, want, rtol=1e-9)
+    labels = [t.get_text() for t in grid.texts]
+    assert len(labels) == len(pairs)
+    assert all(lab.startswith(f"{s.output_point_id[o]}/{s.input_point_id[i]}") for lab, (o, i) in zip(labels, pairs))
     with OutputSet() as outs:
-        written = plots.save_fit_plots(ident, tmp_path / "p", outs)
+        written = fit_plots.save_fit_plots(ident, tmp_path / "p", outs)
     names = sorted(p.name for p in written)
-    assert names == ["auto_mac.png", "frf_fit.png", "frf_fit_2.png", "mode_shapes.png", "stabilization.png"]
-    assert all((tmp_path / "p" / n).stat().st_size > 0 for n in names)
+    assert names == ["auto_mac.png", "frf_fit.png", "mode_shapes.png", "stabilization.png"]
+    assert all((tmp_path / "p" / n).read_bytes()[:4] == b"\x89PNG" for n in names)
+
+
+def test_frf_fit_page_of_many_frfs_is_one_page_with_every_frf():
+    for n in (1, 2, 16, 26, 60, 200):
+        r, c = plots_frf.grid_shape(n)
+        assert r * c >= n and (r - 1) * c < n and c <= max(1, 2 * r + 1)
 
 
 def test_auto_mac_title_and_axis_labels(ident):
@@ -91,7 +144,7 @@ def test_mode_shape_fill_covers_the_face_only_and_the_colour_bar_matches_the_pan
     fig, ax = plt.subplots(figsize=(7, 3.2))
     plots.plot_mode_shape(ident, 0, ax)
     fig.canvas.draw()
-    cax = [x for x in fig.axes if x is not ax][0]
+    cax = ax.child_axes[0]                                      # the colour bar, inset beside the panel
     h_ax, h_cb = ax.get_window_extent().height, cax.get_window_extent().height
     assert h_cb == pytest.approx(h_ax, abs=2.0)
     lim = np.max(np.abs(mm.mode_shape[:, 0]))
