@@ -83,6 +83,16 @@ def load_runs(paths, points=None, flip_response_sign=False) -> list:
 
 
 def run(args):
+    if not args.plots:
+        return _fit(args, None)
+    import modalid.identify.runs  # noqa: F401  (first, so that the helper is forked with the fit's modules)
+    import modalid.model.file  # noqa: F401
+    from modalid.workers import Prepared
+    with Prepared("modalid.identify.fit_plots:prepare") as helper:     # imports matplotlib on the other core while the fit runs
+        return _fit(args, helper)
+
+
+def _fit(args, helper):
     import numpy as np
 
     from modalid.data import Provenance, RacketModel, Source
@@ -122,19 +132,7 @@ def run(args):
                                                            "fit_error_max": float(np.nanmax(ident.fit_error))}),
                         modal_replicas=None if boot is None else boot.replicas)
     if args.plots:
-        from modalid.outputs import OutputSet
-        from modalid.identify.plots import save_fit_plots
-        from modalid.identify.plots_html import plotly_available, write_stabilisation_html
-        with OutputSet() as outs:
-            written = save_fit_plots(ident, args.plots, outs)
-            if plotly_available():        # the interactive diagram: with the explore extra
-                page = Path(args.plots) / "stabilisation.html"
-                write_stabilisation_html(ident, outs.add(page))
-                written.append(page)
-            else:
-                print("note: stabilisation.html not written: it needs the plotly package "
-                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
-            write_model(outs.add(args.output), model)     # one set with the plots: all or none
+        written = write_plots(ident, args.plots, model, args.output, helper)
     else:
         written = []
         write_model(args.output, model)
@@ -145,3 +143,31 @@ def run(args):
     print(f"wrote {args.output}: /modal with {ident.n_modes} modes"
           + (f" and /modal/replicas ({boot.replicas.n_replicas})" if boot is not None else "")
           + (f"; plots: {', '.join(str(p) for p in written)}" if written else ""))
+
+
+def write_plots(ident, folder, model, output, helper) -> list:
+    """The plots of ``--plots DIR`` and the model file, one output set (all or none): the PNG figures drawn by the
+    ``helper`` (:class:`modalid.workers.Prepared`, two processes) while this process writes the HTML pages and
+    the model (docs/identification_plots.rst).  Returns the paths of the plots."""
+    from modalid.identify.fit_plots import render_fit_plots, write_rendered
+    from modalid.identify.plots_html import plotly_available, write_frf_fit_html, write_stabilisation_html
+    from modalid.model.file import write_model
+    from modalid.outputs import OutputSet
+    folder = Path(folder)
+    with OutputSet() as outs:
+        def pages():
+            out = []
+            if plotly_available():         # the interactive pages: with the explore extra
+                for name, write in (("stabilisation.html", write_stabilisation_html),
+                                    ("frf_fit.html", write_frf_fit_html)):
+                    write(ident, outs.add(folder / name))
+                    out.append(folder / name)
+            else:
+                print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
+                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
+            write_model(outs.add(output), model)
+            return out
+        groups = (("frf_fit.png",), ("stabilization.png", "auto_mac.png", "mode_shapes.png"))
+        *rendered, html = helper.run([(render_fit_plots, (ident, g)) for g in groups], while_waiting=pages)
+        written = [p for r in rendered for p in write_rendered(r, folder, outs)]
+    return written + html

@@ -62,9 +62,9 @@ def test_fit_manual_modes_lsce_and_plots(tmp_path, capsys, frf_h5):
     mm = read_model(out, require=("modal",)).modal
     np.testing.assert_allclose(mm.natural_frequency_hz, TRUTH_HZ[1:3], rtol=2e-3)
     names = sorted(p.name for p in plots.iterdir())
-    # 16 FRFs: two pages of FRF fits (12 a page), every FRF on one of them
-    assert names == ["auto_mac.png", "frf_fit.png", "frf_fit_2.png", "mode_shapes.png", "stabilisation.html",
-                     "stabilization.png"]          # the interactive diagram with the explore extra (in test)
+    # 16 FRFs: one page of FRF fits (every FRF a small multiple), every FRF's phase in frf_fit.html
+    assert names == ["auto_mac.png", "frf_fit.html", "frf_fit.png", "mode_shapes.png", "stabilisation.html",
+                     "stabilization.png"]          # the interactive pages with the explore extra (in test)
     assert all((plots / n).read_bytes()[:4] == b"\x89PNG" for n in names if n.endswith(".png"))
     assert "stabilisation.html" in o
 

@@ -1,0 +1,163 @@
+"""The helper of ``modalid fit --plots`` (modalid.workers.Prepared): the calls' results in order, their errors
+raised in the command, and no process or temporary file left behind, even when the command is killed."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from modalid.errors import InputError
+from modalid.workers import Prepared, WorkerError
+
+psutil = pytest.importorskip("psutil")       # installed with the test extra (dask[distributed])
+
+MODALID = Path(sys.executable).with_name("modalid")
+fork_only = pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork: the calls run in the command")
+
+
+def _pid_and_parent(_):
+    return os.getpid(), os.getppid()
+
+
+def _refuse(place):
+    raise InputError("cannot be read", place=place)
+
+
+def _no_matplotlib():
+    raise ImportError("No module named 'nothing_here'")
+
+
+def _children():
+    return [c for c in psutil.Process().children(recursive=True) if c.status() != psutil.STATUS_ZOMBIE]
+
+
+@fork_only
+def test_calls_run_in_parallel_processes_in_order_and_none_is_left():
+    before = {c.pid for c in _children()}
+    with Prepared(lambda: None) as helper:
+        assert helper.forked
+        out = helper.run([(pow, (2, 10)), (_pid_and_parent, (0,)), (_pid_and_parent, (1,)), (divmod, (7, 2))],
+                         while_waiting=os.getpid)
+    assert out[0] == 1024 and out[3] == (3, 1) and out[4] == os.getpid()        # while_waiting: this process
+    (p1, pp1), (p2, pp2) = out[1], out[2]
+    assert len({os.getpid(), p1, p2}) == 3                 # each call in its own process
+    assert pp1 != os.getpid() and pp2 != os.getpid()       # forks of the helper, not of the command
+    assert {c.pid for c in _children()} == before          # every helper reaped
+
+
+def test_without_fork_the_calls_run_here_with_the_same_results(monkeypatch):
+    monkeypatch.setenv("MODALID_NO_HELPERS", "1")
+    calls = [(pow, (3, 4)), (divmod, (9, 4))]
+    with Prepared(lambda: None) as helper:
+        assert not helper.forked
+        assert helper.run(calls, while_waiting=lambda: "here") == [81, (2, 1), "here"]
+
+
+@pytest.mark.parametrize("helpers", ["1", ""])
+def test_an_error_of_a_call_or_of_prepare_is_raised_in_the_command(monkeypatch, helpers):
+    monkeypatch.setenv("MODALID_NO_HELPERS", helpers)
+    with Prepared(lambda: None) as helper:
+        with pytest.raises(InputError, match="cannot be read") as info:
+            helper.run([(pow, (2, 2)), (_refuse, ("row 3",))])
+    assert info.value.place == "row 3"
+    with Prepared(_no_matplotlib) as helper:
+        with pytest.raises(ImportError, match="nothing_here"):
+            helper.run([(pow, (2, 2))])
+
+
+@fork_only
+def test_a_helper_never_used_is_ended_and_reaped():
+    before = {c.pid for c in _children()}
+    with Prepared("time:time") as helper:                 # a prepare named "module:function"
+        assert helper.forked
+    assert {c.pid for c in _children()} == before
+
+
+def _kill_with_helpers(script, sig, n, tmp_path):
+    """Run ``script``, wait for ``n`` helper processes (the helper and its forks), send ``sig``; return the
+    helpers alive 5 s later."""
+    path = tmp_path / "parent.py"
+    path.write_text(textwrap.dedent(script))
+    proc = subprocess.Popen([sys.executable, str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            cwd=tmp_path)
+    kids = []
+    try:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 60 and proc.poll() is None:
+            kids = psutil.Process(proc.pid).children(recursive=True)
+            if len(kids) >= n:
+                break
+            time.sleep(0.02)
+        assert len(kids) >= n, "the helpers never started"
+        os.kill(proc.pid, sig)
+        proc.wait(timeout=30)
+        deadline, alive = time.monotonic() + 5.0, kids
+        while time.monotonic() < deadline and alive:
+            alive = [k for k in kids if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
+            time.sleep(0.05)
+        return alive
+    finally:
+        for k in kids:                                     # never leave a process behind, whatever happened
+            try:
+                k.kill()
+            except psutil.NoSuchProcess:
+                pass
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+SLEEPERS = """
+    import time
+    {patch}
+    from modalid.workers import Prepared
+    with Prepared(lambda: None) as helper:
+        helper.run([(time.sleep, (60,)), (time.sleep, (60,))])
+"""
+
+
+@fork_only
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killing_the_command_ends_the_helper_and_its_forks(tmp_path, sig):
+    assert _kill_with_helpers(SLEEPERS.format(patch=""), sig, 2, tmp_path) == []
+
+
+@fork_only
+def test_the_watchdog_alone_ends_them_where_prctl_does_not_exist(tmp_path):
+    patch = "import modalid.workers; modalid.workers._parent_death_signal = lambda: False"
+    assert _kill_with_helpers(SLEEPERS.format(patch=patch), signal.SIGKILL, 2, tmp_path) == []
+
+
+@fork_only
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killing_fit_plots_during_the_fit_leaves_no_helper_and_no_file(tmp_path, sig):
+    from modalid.io.frf_set import write_frf_set
+    from tests.modalid.identify.test_pipeline import racket_truth
+    frf = write_frf_set(tmp_path / "frf.h5", racket_truth()[0])   # the racket FRF set of the fit's tests
+    out = tmp_path / "out"
+    script = f"""
+        import sys
+        from modalid.cli import main
+        sys.argv = ["modalid", "fit", {str(frf)!r}, "--band-hz", "60", "1000", "--max-order", "400",
+                    "--plots", {str(out / "plots")!r}, "-o", {str(out / "m.h5")!r}]
+        sys.exit(main())
+    """
+    assert _kill_with_helpers(script, sig, 1, tmp_path) == []
+    assert not out.exists() or not any(out.rglob("*"))            # no plot, no model, no temporary file
+    leftovers = [p for p in tmp_path.rglob(".*")]
+    assert leftovers == []
+
+
+def test_a_dead_helper_is_an_error_not_a_hang(monkeypatch):
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork")
+    with Prepared(lambda: None) as helper:
+        os.kill(helper._pid, signal.SIGKILL)
+        with pytest.raises(WorkerError, match="helper process"):
+            helper.run([(pow, (2, 2))])
