@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import gc
 import os
 import pickle
 import signal
@@ -99,6 +100,10 @@ def _serve(prepare, down: int, up: int) -> None:
     """The helper's life: prepare, read the calls, run them on as many processes, send the outcomes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C and ends its helpers
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # a short life: no cyclic garbage collection, whose passes over every object of the command's heap would
+    # copy each of its pages (copy-on-write) and cost more than the little memory it would free
+    gc.disable()
+    gc.freeze()
     prepared = _outcome(prepare, ())
     try:
         calls = _recv(down)

@@ -83,6 +83,8 @@ def load_runs(paths, points=None, flip_response_sign=False) -> list:
 
 
 def run(args):
+    from modalid.identify.threads import limit_at_start
+    limit_at_start(FitSettings.from_args(args).blas_threads)     # before numpy loads (modalid.identify.threads)
     if not args.plots:
         return _fit(args, None)
     import modalid.identify.runs  # noqa: F401  (first, so that the helper is forked with the fit's modules)
@@ -146,28 +148,23 @@ def _fit(args, helper):
 
 
 def write_plots(ident, folder, model, output, helper) -> list:
-    """The plots of ``--plots DIR`` and the model file, one output set (all or none): the PNG figures drawn by the
-    ``helper`` (:class:`modalid.workers.Prepared`, two processes) while this process writes the HTML pages and
-    the model (docs/identification_plots.rst).  Returns the paths of the plots."""
+    """The plots of ``--plots DIR`` and the model file, one output set (all or none): the figures and pages made
+    by the ``helper`` (:class:`modalid.workers.Prepared`, two processes of about the same work) while this
+    process writes the model (docs/identification_plots.rst).  Returns the paths of the plots."""
+    import dataclasses
+
     from modalid.identify.fit_plots import render_fit_plots, write_rendered
-    from modalid.identify.plots_html import plotly_available, write_frf_fit_html, write_stabilisation_html
+    from modalid.identify.plots_html import plotly_available
     from modalid.model.file import write_model
     from modalid.outputs import OutputSet
-    folder = Path(folder)
+    pages = ("stabilisation.html", "frf_fit.html") if plotly_available() else ()
+    if not pages:                          # the interactive pages: with the explore extra
+        print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
+              "(pip install 'modalid-impact[explore]'); the PNG plots are written")
+    calls = [(("frf_fit.png", "auto_mac.png"), pages[:1]), (("stabilization.png", "mode_shapes.png"), pages[1:])]
+    light = dataclasses.replace(ident, frf_set=dataclasses.replace(ident.frf_set, spectra=None))   # not drawn
     with OutputSet() as outs:
-        def pages():
-            out = []
-            if plotly_available():         # the interactive pages: with the explore extra
-                for name, write in (("stabilisation.html", write_stabilisation_html),
-                                    ("frf_fit.html", write_frf_fit_html)):
-                    write(ident, outs.add(folder / name))
-                    out.append(folder / name)
-            else:
-                print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
-                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
-            write_model(outs.add(output), model)
-            return out
-        groups = (("frf_fit.png",), ("stabilization.png", "auto_mac.png", "mode_shapes.png"))
-        *rendered, html = helper.run([(render_fit_plots, (ident, g)) for g in groups], while_waiting=pages)
+        *rendered, _ = helper.run([(render_fit_plots, (light, *c)) for c in calls],
+                                  while_waiting=lambda: write_model(outs.add(output), model))
         written = [p for r in rendered for p in write_rendered(r, folder, outs)]
-    return written + html
+    return written

@@ -15,8 +15,11 @@ from modalid.identify.plots_frf import frf_fit_figure
 from modalid.outputs import FAST_PNG
 
 #: matplotlib settings of the fit's figures: titles at a fixed height above the axes (matplotlib otherwise
-#: measures every axes' tick labels to place its title)
-FAST_RC = {"axes.titley": 1.0, "axes.titlepad": 4.0}
+#: measures every axes' tick labels to place its title); glyphs drawn from their outlines without FreeType's
+#: hinting (12 % of the drawing time of the four figures, the text alike to the eye at 110 dpi)
+FAST_RC = {"axes.titley": 1.0, "axes.titlepad": 4.0, "text.hinting": "no_hinting"}
+#: resolution of the PNG figures [dots per inch]
+DPI = 110
 
 
 def _figure(figsize):
@@ -44,14 +47,19 @@ def auto_mac_figure(ident):
 
 
 def mode_shapes_figure(ident):
-    """The page ``mode_shapes.png``: one panel a mode (:func:`mode_grid`)."""
+    """The page ``mode_shapes.png``: one panel a mode (:func:`mode_grid`), each divided by its largest |phi|
+    (in its title), one colour bar for all (a colour bar is an axes of its own)."""
     nr, nc = mode_grid(ident.n_modes)
-    w, h = 7.0 * nc, 3.2 * nr
+    w, h = 7.0 * nc + 0.8, 3.2 * nr
     fig = _figure((w, h))
     axes = fig.subplots(nr, nc, squeeze=False)
-    fig.subplots_adjust(left=0.7 / w, right=1 - 0.9 / w, bottom=0.5 / h, top=1 - 0.35 / h, wspace=0.3, hspace=0.45)
+    right = 1 - 1.1 / w
+    fig.subplots_adjust(left=0.7 / w, right=right, bottom=0.5 / h, top=1 - 0.35 / h, wspace=0.22, hspace=0.45)
     for k, ax in enumerate(axes.ravel()):
-        plot_mode_shape(ident, k, ax)
+        plot_mode_shape(ident, k, ax, colorbar=False, normalised=True)
+    mappable = [c for c in axes[0, 0].collections if c.get_array() is not None][-1]
+    cax = fig.add_axes((right + 0.25 / w, 0.5 / h, 0.12 / w, 1 - 0.85 / h))
+    fig.colorbar(mappable, cax=cax, label="phi / max |phi| of each mode", ticks=[-1, -0.5, 0, 0.5, 1])
     return fig
 
 
@@ -65,28 +73,47 @@ FIT_FIGURES = {"stabilization.png": stabilization_figure, "frf_fit.png": _frf_fi
 
 
 def prepare() -> None:
-    """Import and warm up what :func:`render_fit_plots` needs (fonts, the Agg canvas): the helper process of
-    ``modalid fit --plots`` runs it while the fit runs (:class:`modalid.workers.Prepared`)."""
+    """Import and warm up what :func:`render_fit_plots` draws with (the Agg canvas, fonts, markers, colour
+    bars, triangulations: the first use of each costs 0.02-0.05 s): the helper process of ``modalid fit
+    --plots`` runs it while the fit runs (:class:`modalid.workers.Prepared`)."""
     import io
 
     import matplotlib
-    import matplotlib.collections  # noqa: F401
-    import matplotlib.tri  # noqa: F401
+    import matplotlib.tri as mtri
+    import numpy as np
+    from matplotlib.collections import LineCollection, PolyCollection
+
     import modalid.identify.runs  # noqa: F401  (the classes of the fit, to unpickle it)
     with matplotlib.rc_context(FAST_RC):
-        fig = _figure((2, 2))
-        ax = fig.add_subplot()
-        ax.semilogy([1, 2], [1, 10])
+        fig = _figure((3, 2))
+        ax, ax2 = fig.subplots(1, 2)
+        ax.semilogy([1, 2], [1, 10], ls="--", label="a")
         _plain_log_axis(ax)
+        ax.twinx().plot([1, 2], [1, 2])
+        for marker in "ox+^s*":
+            ax.scatter([1.5], [2], marker=marker, s=12, facecolors="none" if marker in "os^" else "k",
+                       edgecolors="k" if marker in "os^" else None, label=marker)
+        ax.legend(fontsize=7, ncol=4)
         ax.set_title("warm-up", fontsize=9)
-        ax.text(1, 1, "0.1 Hz", fontsize=6.5)
-        fig.savefig(io.BytesIO(), format="png", dpi=20)
+        ax.vlines([1.5], 0, 1, transform=ax.get_xaxis_transform(), ls=":")
+        ax.add_collection(LineCollection([[(1, 1), (2, 2)]], linestyles="--"))
+        ax.add_collection(PolyCollection([[(1, 1), (2, 1), (2, 2)]], facecolors="w"))
+        for size in (6, 6.5, 7, 8, 9, 10):
+            ax.text(1, 1, "0.1 Hz -1e+02", fontsize=size)
+        im = ax2.imshow(np.eye(2), vmin=0, vmax=1)
+        fig.colorbar(im, ax=ax2, label="MAC")
+        tri = mtri.Triangulation([0, 1, 0, 1], [0, 0, 1, 1])
+        ax2.tripcolor(tri, [0.0, 1.0, 0.5, 0.2], shading="gouraud", cmap="RdBu_r")
+        sc = ax2.scatter([0, 1], [0, 1], c=[0, 1], cmap="RdBu_r", edgecolors="k")
+        ax2.set_aspect("equal")
+        fig.colorbar(sc, cax=ax2.inset_axes((1.02, 0.0, 0.025, 1.0)), ticks=[0, 1], format="%.3g")
+        fig.savefig(io.BytesIO(), format="png", dpi=20, pil_kwargs=FAST_PNG)
 
 
-def render_fit_plots(ident, names=None) -> list[tuple[str, bytes]]:
+def render_fit_plots(ident, names=None, pages=()) -> list[tuple[str, bytes]]:
     """The PNG files ``names`` (default: every one of :data:`FIT_FIGURES`) as (file name, bytes), dpi 110,
     :data:`modalid.outputs.FAST_PNG`, fixed layouts (no tight_layout: it draws a figure once more to measure
-    it)."""
+    it); then the interactive ``pages`` (names of :data:`modalid.identify.plots_html.FIT_PAGES`)."""
     import io
 
     import matplotlib
@@ -94,17 +121,24 @@ def render_fit_plots(ident, names=None) -> list[tuple[str, bytes]]:
     with matplotlib.rc_context(FAST_RC):
         for name in FIT_FIGURES if names is None else names:
             buf = io.BytesIO()
-            FIT_FIGURES[name](ident).savefig(buf, dpi=110, format="png", pil_kwargs=FAST_PNG)
+            FIT_FIGURES[name](ident).savefig(buf, dpi=DPI, format="png", pil_kwargs=FAST_PNG)
             out.append((name, buf.getvalue()))
+    if pages:
+        from modalid.identify.plots_html import FIT_PAGES
+        out += [(name, FIT_PAGES[name](ident)) for name in pages]
     return out
 
 
 def write_rendered(rendered, folder, outs) -> list[Path]:
-    """Write the (file name, bytes) of :func:`render_fit_plots` into ``folder`` via the OutputSet ``outs``."""
+    """Write the (file name, bytes) of :func:`render_fit_plots` into ``folder`` via the OutputSet ``outs`` (a page
+    given as its two parts, :func:`modalid.identify.plots_html.page_parts`, gets plotly.js between them)."""
     written = []
     for name, data in rendered:
         path = Path(folder) / name
         with open(outs.add(path), "wb") as fh:
+            if isinstance(data, tuple):
+                from modalid.identify.plots_html import page_bytes
+                data = page_bytes(data)
             fh.write(data)
         written.append(path)
     return written

@@ -108,8 +108,13 @@ def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, 
     return ax
 
 
+#: auto-MAC values written in their cells beyond 8 modes: the off-diagonal ones from this value up
+WRITTEN_MAC = 0.05
+
+
 def plot_auto_mac(ident, ax=None):
-    """Auto-MAC of the identified shapes."""
+    """Auto-MAC of the identified shapes: colour 0-1 and the value in each cell (beyond 8 modes in the
+    off-diagonal cells of at least :data:`WRITTEN_MAC` only, and a colour bar)."""
     ax = _ax(ax)
     m = auto_mac(ident.real_modes.shape)
     im = ax.imshow(m, vmin=0, vmax=1, cmap="viridis", origin="lower")
@@ -117,11 +122,12 @@ def plot_auto_mac(ident, ax=None):
     labels = [f"{k + 1}: {f:.0f}" for k, f in enumerate(ident.natural_frequency_hz)]
     ax.set_xticks(range(n), labels, rotation=0 if n <= 8 else 90, fontsize=7)
     ax.set_yticks(range(n), labels, fontsize=7)
-    for i in range(n):
-        for j in range(n):
-            ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", fontsize=6,
-                    color="w" if m[i, j] < 0.5 else "k")
-    ax.figure.colorbar(im, ax=ax, label="MAC")
+    # every value up to 8 modes; beyond, the off-diagonal values of at least WRITTEN_MAC only (a text is an
+    # artist of its own: 144 of them for 12 modes would cost more than the figure)
+    for i, j in zip(*np.nonzero((np.ones_like(m, bool) if n <= 8 else (m >= WRITTEN_MAC) & ~np.eye(n, dtype=bool)))):
+        ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", fontsize=6, color="w" if m[i, j] < 0.5 else "k")
+    if n > 8:                  # the colours' scale where not every value is written
+        ax.figure.colorbar(im, ax=ax, label="MAC")
     ax.set_xlabel("mode: natural frequency [Hz]")
     ax.set_ylabel("mode: natural frequency [Hz]")
     ax.set_title("auto-MAC of the identified shapes")
@@ -159,19 +165,25 @@ def face_triangulation(xy, face):
     return tri
 
 
-def plot_mode_shape(ident, k, ax=None, colorbar=True):
+def plot_mode_shape(ident, k, ax=None, colorbar=True, normalised=False):
     """Mode k on the racket outline (points in the plane) or along a line (beam).
 
     In the plane: the shape is filled in colour over the face points only (inside the
     head ellipse, :func:`face_triangulation`), every point is a marker in the colour of
     its value, the frame points are joined along the handle, and the colour scale is
-    symmetric about 0 with a colour bar as tall as the panel.
+    symmetric about 0 with a colour bar as tall as the panel.  ``normalised``: the shape
+    divided by its largest |phi|, which the title gives in its unit (the colours span
+    -1..1 for every mode: the page of all modes draws one colour bar for them).
     """
     mm = ident.modal_model()
     ax = _ax(ax)
     xy = mm.point_xy_m
     phi = mm.mode_shape[:, k]
     unit = "1/sqrt(kg)" if mm.mass_normalised else "unscaled"
+    peak = float(np.max(np.abs(phi))) if phi.size else 0.0
+    if normalised:
+        phi = phi / (peak or 1.0)
+        unit = "phi / max |phi|"
     span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
     if len(xy) < 3 or span[1] <= 1e-9 * max(span[0], 1e-12) or span[0] <= 1e-9 * max(span[1], 1e-12):
         axis = 0 if span[0] >= span[1] else 1
@@ -179,7 +191,7 @@ def plot_mode_shape(ident, k, ax=None, colorbar=True):
         ax.plot(xy[order, axis], phi[order], "o-", color="tab:blue")
         ax.axhline(0, color="0.5", lw=0.6)
         ax.set_xlabel(f"{'xy'[axis]} [m]")
-        ax.set_ylabel(f"phi [{unit}]")
+        ax.set_ylabel(unit if normalised else f"phi [{unit}]")
     else:
         face = np.array([r == "face" for r in mm.point_region])
         xc, a, b = face_outline(xy, face)
@@ -201,8 +213,10 @@ def plot_mode_shape(ident, k, ax=None, colorbar=True):
         ax.set_ylabel("y [m]")
         if colorbar:           # an inset follows the panel's box after set_aspect: the bar is as tall as the panel
             cax = ax.inset_axes((1.02, 0.0, 0.025, 1.0))
-            ax.figure.colorbar(sc, cax=cax, label=f"phi [{unit}]", ticks=[-lim, 0.0, lim], format="%.3g")
-    ax.set_title(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz, zeta {ident.damping_ratio[k]:.4f}",
+            ax.figure.colorbar(sc, cax=cax, label=unit if normalised else f"phi [{unit}]", ticks=[-lim, 0.0, lim],
+                               format="%.3g")
+    big = f", max |phi| {peak:.3g}" + (" 1/sqrt(kg)" if mm.mass_normalised else " (unscaled)") if normalised else ""
+    ax.set_title(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz, zeta {ident.damping_ratio[k]:.4f}{big}",
                  fontsize=10)
     return ax
 

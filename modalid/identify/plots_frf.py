@@ -2,11 +2,12 @@
 
 One page, whatever the number of FRFs (docs/identification_plots.rst):
 
-* on top, the driving point(s) and the worst fits in full -- magnitude |H| [unit of the
-  FRF kind] on a log axis over the phase [deg], measured and synthesised;
+* on top, a driving point and the worst fit in full (:data:`DETAIL_PANELS`) -- magnitude
+  |H| [unit of the FRF kind] on a log axis over the phase [deg], measured and synthesised;
 * below, every measured FRF as a small multiple: |H| measured and synthesised on a log
   scale, each cell its own range (its decades written in the cell), the natural
-  frequencies as faint lines, the pair and its fit error as the cell's label.
+  frequencies as faint lines, the pair (output/input), its fit error and the cell's range
+  as the cell's label.
 
 The small multiples share one axes and are drawn as two line collections (measured,
 synthesised), so the page costs about the same for 16 FRFs as for 100; the phase of every
@@ -19,16 +20,16 @@ import numpy as np
 from modalid.data import FRF_UNITS
 from modalid.identify.plots import frf_fit_pairs, plot_frf_fit
 
-#: FRFs drawn in full on top of the page: the driving points first (at most 2), then the worst fits
-DETAIL_PANELS = 3
+#: FRFs drawn in full on top of the page: a driving point first, then the worst fits
+DETAIL_PANELS = 2
 #: fraction of a cell (width, height) the curves of a small multiple fill; the rest is margin and label
 CELL_X, CELL_Y = (0.04, 0.96), (0.06, 0.72)
 
 
 def detail_pairs(frf_set, fit_error, pairs) -> list[tuple[int, int]]:
-    """The pairs drawn in full: the driving points (at most 2) then the worst fits, :data:`DETAIL_PANELS` in all."""
+    """The pairs drawn in full: the first driving point then the worst fits, :data:`DETAIL_PANELS` in all."""
     s = frf_set
-    driving = [(o, i) for o, i in pairs if s.output_point_id[o] == s.input_point_id[i]][:2]
+    driving = [(o, i) for o, i in pairs if s.output_point_id[o] == s.input_point_id[i]][:1]
     err = np.array([fit_error[o, i] for o, i in pairs], dtype=float)
     worst = [pairs[k] for k in np.argsort(-np.nan_to_num(err, nan=-np.inf), kind="stable")]
     out = list(driving)
@@ -149,7 +150,7 @@ def frf_fit_figure(ident, pairs=None, figure=None):
     lm, ls = small_multiples(gax, ident, pairs, highlight=top)
     fig.legend([lm, ls], ["measured", "synthesised"], loc="upper right", ncol=2, fontsize=8, frameon=False)
     fig.text(0.01, (h_grid - 0.3) / h,
-             f"every FRF ({len(pairs)}): |H| [{FRF_UNITS[s.frf_kind]}] on a log scale over "
-             f"{ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz, each cell its own range (decades); dotted: the natural "
-             "frequencies; shaded: drawn in full above; the phase of every FRF: frf_fit.html", fontsize=8)
+             f"every FRF ({len(pairs)}): output/input, fit error, the cell's range in decades; |H| "
+             f"[{FRF_UNITS[s.frf_kind]}] on a log scale over {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz; dotted: "
+             "the natural frequencies; shaded: drawn in full above; every FRF's phase: frf_fit.html", fontsize=8)
     return fig

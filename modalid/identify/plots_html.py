@@ -168,19 +168,20 @@ def _plain(obj):
     raise TypeError(f"cannot write {type(obj).__name__} into a page")
 
 
-def plotly_js() -> str:
-    """The text of plotly.js of the installed plotly package (inlined: the page opens offline)."""
+def plotly_js() -> bytes:
+    """plotly.js of the installed plotly package, UTF-8 (inlined: the page opens offline)."""
     from importlib.resources import files
-    return (files("plotly") / "package_data" / "plotly.min.js").read_text(encoding="utf-8")
+    return (files("plotly") / "package_data" / "plotly.min.js").read_bytes()
 
 
-def write_page(figure: dict, path, div_id: str, title: str = "") -> None:
-    """Write ``figure`` (a dict of ``data`` and ``layout``, what ``Plotly.newPlot`` takes) as one self-contained
-    page, plotly.js inlined, to ``path``.
+def page_parts(figure: dict, div_id: str, title: str = "") -> tuple[bytes, bytes]:
+    """``figure`` (a dict of ``data`` and ``layout``, what ``Plotly.newPlot`` takes) as one self-contained page,
+    UTF-8, in two parts: the page is ``before + plotly.js + after`` (:func:`page_bytes`; the helper of ``fit
+    --plots`` sends the parts, the command adds plotly.js as it writes the file).
 
-    The page is written directly rather than through ``plotly.io.to_html``, whose first call (plotly's
-    imports and JSON encoders) cost about as much as drawing a PNG figure; NaN becomes null, as plotly's own
-    encoder does, and "</" is escaped so that no text can end the script.
+    The page is made directly rather than through ``plotly.io.to_html``, whose first call (plotly's imports
+    and JSON encoders) costs about as much as drawing a PNG figure; NaN becomes null, as plotly's own encoder
+    does, and "</" is escaped so that no text can end the script.
     """
     import json
 
@@ -189,13 +190,17 @@ def write_page(figure: dict, path, div_id: str, title: str = "") -> None:
     height = figure.get("layout", {}).get("height")
     style = f"height:{height}px; width:100%;" if height else "height:100vh; width:100%;"
     config = {"displaylogo": False, "responsive": True}
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write(f'<!doctype html>\n<html>\n<head>\n<meta charset="utf-8" />\n<title>{title or div_id}</title>\n'
-                 "<script>window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n<script>")
-        fh.write(plotly_js())
-        fh.write(f'</script>\n</head>\n<body>\n<div id="{div_id}" class="plotly-graph-div" style="{style}"></div>\n'
-                 f'<script>Plotly.newPlot("{div_id}", {js(figure.get("data", []))}, {js(figure.get("layout", {}))}, '
-                 f"{js(config)});</script>\n</body>\n</html>\n")
+    head = (f'<!doctype html>\n<html>\n<head>\n<meta charset="utf-8" />\n<title>{title or div_id}</title>\n'
+            "<script>window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n<script>")
+    tail = (f'</script>\n</head>\n<body>\n<div id="{div_id}" class="plotly-graph-div" style="{style}"></div>\n'
+            f'<script>Plotly.newPlot("{div_id}", {js(figure.get("data", []))}, {js(figure.get("layout", {}))}, '
+            f"{js(config)});</script>\n</body>\n</html>\n")
+    return head.encode(), tail.encode()
+
+
+def page_bytes(parts: tuple[bytes, bytes]) -> bytes:
+    """The whole page of :func:`page_parts`: plotly.js between its two parts."""
+    return parts[0] + plotly_js() + parts[1]
 
 
 def frf_fit_page(ident) -> dict:
@@ -244,11 +249,27 @@ def frf_fit_page(ident) -> dict:
     return {"data": data, "layout": layout}
 
 
-def write_frf_fit_html(ident, path) -> None:
-    """Write every FRF fit, magnitude and phase (self-contained HTML, :func:`frf_fit_page`) to ``path``."""
-    write_page(frf_fit_page(ident), path, "frf_fit", "FRF fits")
+def frf_fit_html(ident) -> tuple[bytes, bytes]:
+    """``frf_fit.html`` (:func:`page_parts`): every FRF fit, magnitude and phase (:func:`frf_fit_page`)."""
+    return page_parts(frf_fit_page(ident), "frf_fit", "FRF fits")
+
+
+def stabilisation_html(ident) -> tuple[bytes, bytes]:
+    """``stabilisation.html`` (:func:`page_parts`): the interactive stabilisation diagram."""
+    return page_parts(stabilisation_figure(ident), "stabilisation", "stabilisation diagram")
+
+
+#: the interactive pages of ``modalid fit --plots DIR`` and the function making each (ident -> page parts)
+FIT_PAGES = {"stabilisation.html": stabilisation_html, "frf_fit.html": frf_fit_html}
 
 
 def write_stabilisation_html(ident, path) -> None:
     """Write the interactive stabilisation diagram (self-contained HTML) to ``path``."""
-    write_page(stabilisation_figure(ident), path, "stabilisation", "stabilisation diagram")
+    with open(path, "wb") as fh:
+        fh.write(page_bytes(stabilisation_html(ident)))
+
+
+def write_frf_fit_html(ident, path) -> None:
+    """Write every FRF fit, magnitude and phase (self-contained HTML, :func:`frf_fit_page`) to ``path``."""
+    with open(path, "wb") as fh:
+        fh.write(page_bytes(frf_fit_html(ident)))

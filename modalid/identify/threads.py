@@ -29,3 +29,24 @@ def blas_threads(n: int | None = DEFAULT_BLAS_THREADS):
     from threadpoolctl import threadpool_limits
     with threadpool_limits(limits=int(n), user_api="blas"):
         yield
+
+
+#: the environment variables by which the BLAS libraries take their number of threads as they load
+START_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def limit_at_start(n: int | None) -> bool:
+    """Before numpy is loaded: let the BLAS libraries start with ``n`` threads (0 or None: their default).
+
+    Sets :data:`START_VARIABLES` (one the user set is kept).  A BLAS that starts with its threads
+    keeps them spinning on the other core while scipy loads (0.15-0.2 s of CPU measured on a 2-core
+    machine): ``modalid fit`` runs on ``n`` threads anyway, and ``--plots`` prepares its figures
+    on that core meanwhile.  Returns False (and changes nothing) when numpy is loaded already.
+    """
+    import os
+    import sys
+    if not n or "numpy" in sys.modules:
+        return False
+    for var in START_VARIABLES:
+        os.environ.setdefault(var, str(int(n)))
+    return True
