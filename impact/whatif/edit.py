@@ -81,7 +81,7 @@ class WhatIf:
             line = f"{'mode ' + str(k + 1):<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)"
             if mod is not None and mod.truncation_error.size == len(self.new_frequency_hz):
                 base = int(mod.base_index[k])
-                line += (f", loading {mod.mass_loading[base]:.4f}, est. error -{_hz(mod.truncation_error[k] * f1)} Hz "
+                line += (f", loading {mod.mass_loading[base]:.4f}, est. error +-{_hz(mod.truncation_error[k] * f1)} Hz "
                          f"truncation, +-{_hz(mod.shape_error[k] * f1)} Hz shape at the masses")
             out.append(line)
         if self.tension_after_n is not None:
@@ -95,9 +95,9 @@ def _truncation_note(mod: Modification) -> str:
     n = mod.n_basis - 3
     eps = float(np.max(mod.mass_loading)) if mod.mass_loading.size else 0.0
     return (f"note: modes by structural dynamic modification in a basis of 3 rigid-body + {n} identified "
-            f"mode(s) (to {mod.highest_mode_hz:.0f} Hz); the modes above are truncated (their residual "
-            f"flexibility at the masses is not in the model), so the new frequencies are upper bounds, "
-            f"good while the mass loading is small (largest m phi^2 = {eps:.3f} of a modal mass)")
+            f"mode(s) (to {mod.highest_mode_hz:.0f} Hz), with the residual flexibility of the modes above "
+            f"estimated at the masses (docs/whatif.rst); good while the mass loading is small "
+            f"(largest m phi^2 = {eps:.3f} of a modal mass)")
 
 
 def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=None, base_file=None,

@@ -28,22 +28,34 @@ a mass moves the CG and the nodes, and a new flexible mode is orthogonal to the 
 rigid-body motion only through its rigid-body components.  The shapes at a mass's point
 come from the one shape field of the predictions (:mod:`impact.shapes`: through every model
 point, face and frame; exact at them).  Each new frequency carries two estimated errors:
-the truncation's (:func:`truncation_error`) and the shape's at the masses
-(:func:`shape_frequency_error`).
+the truncation's (below) and the shape's at the masses (:func:`shape_frequency_error`).
 
 Damping: the modal damping of the racket, C~ = diag(0, 0, 0, 2 zeta_k omega_k), is
 carried into the new modes by its diagonal projection, zeta'_k = v_k^T C~ v_k /
 (2 omega'_k) (the off-diagonal coupling is neglected: light damping).
 
-Truncation (residual flexibility).  The basis holds the N identified modes only: the
-modes above the highest identified frequency, whose flexibility at the masses'
-points (the residual flexibility) is not in the model, are left out.  The result is
-the Rayleigh-Ritz approximation of the modified racket on the measured modes, so each
-new frequency is an upper bound of the true one (with exact identified modes), and the
-error grows with the mass, with the shape of the left-out modes at the masses, and as a
-mode approaches the first left-out one.  The mass loading of mode k,
-epsilon_k = sum_i m_i phi_k(x_i, y_i)^2 (the added fraction of its modal mass), measures
-how far the modification reaches; the first-order frequency change is
+Truncation (residual flexibility).  The basis holds the N identified modes: the modes above
+the highest identified frequency are left out, and with them their flexibility at the masses'
+points, R.  On the N modes alone the result is their Rayleigh-Ritz approximation, every new
+frequency an upper bound -- 1.3-1.6 % too high for 15 g of tape at 3 and 9 o'clock with modes
+to 2 kHz, where a point inertia loads a twisting frame.  R is estimated at the masses
+(:mod:`impact.whatif.residual`) and added as r static pseudo-coordinates [MacNeal1971]: with
+R = U diag(s) U^T, coordinates p of unit stiffness and no mass whose displacement at the masses
+is U sqrt(s) p, so that a static force f at the masses deflects them by R f on top of the
+identified modes:
+
+.. math::
+
+    \\psi = [\\psi_{rigid}\\; \\phi\\; U \\sqrt{s}], \\quad
+    \\tilde M = \\mathrm{diag}(I_{3+N}, 0_r) + \\sum_i m_i \\psi_i \\psi_i^T, \\quad
+    \\tilde K = \\mathrm{diag}(0_3, \\omega^2, I_r).
+
+The r extra eigenvalues are the masses on the residual flexibility alone, far above the band,
+and are dropped (the N modes descending from the identified ones are kept by an assignment on
+their flexible components).  The estimate of R is uncertain by a factor of about two, so the
+truncation error of each new frequency is its change when R is halved or doubled.  The mass
+loading of mode k, epsilon_k = sum_i m_i phi_k(x_i, y_i)^2 (the added fraction of its modal
+mass), measures how far the modification reaches; the first-order frequency change is
 f'_k ~ f_k / sqrt(1 + epsilon_k).
 
 References
@@ -70,10 +82,14 @@ from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M, shape_field
 from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
 from impact.shape_error import field_sigma
+from impact.whatif.residual import residual_flexibility
 
 N_RIGID = 3
-#: left-out modes summed in the truncation estimate (:func:`truncation_error`)
-TRUNCATION_TERMS = 400
+#: the estimated residual flexibility is taken good within this factor (:mod:`impact.whatif.residual`):
+#: the truncation error of a new frequency is its change when the residual is divided or multiplied by it
+RESIDUAL_FACTOR = 2.0
+#: pseudo-coordinates of the residual flexibility below this fraction of its largest eigenvalue are dropped
+RESIDUAL_RANK_RTOL = 1e-8
 #: a mass farther than this from every model point has extrapolated shapes (a warning) [m]
 EXTRAPOLATION_WARNING_M = EXTRAPOLATION_M
 #: a mass outside the model points' convex hull by more than this has extrapolated shapes [m]
@@ -97,12 +113,15 @@ class Modification:
     highest_mode_hz : float
         The highest identified frequency: the truncation of the basis [Hz] (NaN without modes).
     truncation_error : ndarray (n_modes,)
-        Estimated relative frequency error of each new mode from the truncation [-], >= 0: the
-        new frequency is an upper bound, the true one about f' (1 - truncation_error)
-        (:func:`truncation_error`).
+        Estimated relative frequency error of each new mode from the truncation [-], >= 0, either
+        way: the change of the frequency when the estimated residual flexibility is halved or
+        doubled (:data:`RESIDUAL_FACTOR`, :mod:`impact.whatif.residual`).
     shape_error : ndarray (n_modes,)
         Estimated standard deviation of each new frequency, relative [-], from the error of the
         interpolated shapes at the masses (:func:`shape_frequency_error`).
+    coordinates : ndarray (3 + N + r, n_modes)
+        The new modes in the modification's basis (:func:`modification_basis`): 3 rigid-body, N
+        identified, r residual pseudo-coordinates; v^T M~ v = I.
     """
 
     modal: ModalModel | None
@@ -112,6 +131,7 @@ class Modification:
     highest_mode_hz: float
     truncation_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     shape_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    coordinates: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
 
 
 def rigid_shapes(props, xy_m) -> np.ndarray:
@@ -156,7 +176,7 @@ def shapes_at_points(modal, props, xy_m, *, warn=True) -> np.ndarray:
     return out
 
 
-def modify(modal, props, masses, *, warn=True) -> Modification:
+def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     """Add point masses to a modal model by SDM in modal coordinates (module doc).
 
     Parameters
@@ -169,6 +189,9 @@ def modify(modal, props, masses, *, warn=True) -> Modification:
         The masses; zero masses are skipped (they change nothing).
     warn : bool
         Warn about extrapolated shapes.
+    residual : bool
+        Add the estimated residual flexibility of the left-out modes (:mod:`impact.whatif.residual`);
+        False: the identified modes alone (the Rayleigh-Ritz upper bounds).
 
     Returns
     -------
@@ -192,70 +215,71 @@ def modify(modal, props, masses, *, warn=True) -> Modification:
     mk = np.array([m.mass_kg for m in masses])
     xy = np.array([[m.x_m, m.y_m] for m in masses])
     phi_m = shapes_at_points(modal, props, xy, warn=warn)
-    psi = np.hstack([rigid_shapes(props, xy), phi_m])                      # (n_masses, 3 + n)
-    m_tilde = np.eye(N_RIGID + n) + (psi.T * mk) @ psi
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2]))
-    lam, vec = linalg.eigh(k_tilde, m_tilde)
-    lam, vec = lam[N_RIGID:], vec[:, N_RIGID:]
-    if np.any(lam <= 0):   # pragma: no cover - M~ is positive definite and K~ has rank n
-        raise InputError("the modified modal model has a non-positive eigenvalue", place="group /modal")
-    omega_new = np.sqrt(lam)
-    damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega])
+    psi, at_points = modification_basis(modal, props, xy, phi_m, residual=residual)
+    solved = [_solve(psi, mk, omega, n, k) for k in (1.0, 1.0 / RESIDUAL_FACTOR, RESIDUAL_FACTOR)]
+    omega_new, vec = solved[0]
+    damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega,
+                              np.zeros(psi.shape[1] - N_RIGID - n)])
     zeta_new = np.einsum("ik,i,ik->k", vec, damping, vec) / (2 * omega_new)
     # which identified mode each new one descends from: the assignment maximising |v| in the flexible rows
-    rows, cols = optimize.linear_sum_assignment(-np.abs(vec[N_RIGID:, :]))
+    rows, cols = optimize.linear_sum_assignment(-np.abs(vec[N_RIGID:N_RIGID + n, :]))
     base = np.empty(n, int)
     base[cols] = rows
     sign = np.sign(vec[N_RIGID + base, np.arange(n)])
     vec = vec * np.where(sign == 0, 1.0, sign)[None, :]
-    basis_at_points = np.hstack([rigid_shapes(props, modal.point_xy_m), modal.mode_shape])
-    shape_new = basis_at_points @ vec
+    shape_new = at_points @ vec
     # the same points and any other attribute of the group; the fit's extras (residues,
     # residual terms) describe the measured racket, not this one
     new = dataclasses.replace(modal, natural_frequency_hz=omega_new / (2 * np.pi), damping_ratio=zeta_new,
                               mode_shape=shape_new, mass_normalised=True, extras={})
     loading = (phi_m ** 2 * mk[:, None]).sum(axis=0)
     u = psi @ vec                                                            # new shapes at the masses
-    trunc = truncation_error(modal.natural_frequency_hz, phi_m, mk, u, omega_new)
+    trunc = np.max([np.abs(w / omega_new - 1) for w, _ in solved[1:]], axis=0)
     sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
-    shape = shape_frequency_error(mk, u, vec[N_RIGID:], sigma)
-    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape)
+    shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec)
 
 
-def truncation_error(frequency_hz, phi_at_masses, mass_kg, new_at_masses, new_omega) -> np.ndarray:
-    """Estimated relative error of the new frequencies from the left-out modes [-] (>= 0).
+def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True):
+    """The modification's basis at the masses (n_masses, 3 + N + r) and at the model points (n_points, ...).
 
-    Parameters
-    ----------
-    frequency_hz : (N,)            identified frequencies [Hz]
-    phi_at_masses : (n_masses, N)  identified shapes at the masses [1/sqrt(kg)]
-    mass_kg : (n_masses,)          the masses [kg]
-    new_at_masses : (n_masses, N)  the new modes' shapes at the masses [1/sqrt(kg)]
-    new_omega : (N,)               the new angular frequencies [rad/s]
-
-    Notes
-    -----
-    A left-out mode r couples to new mode j through the masses by c_jr = sum_i m_i u_ij phi_r(x_i);
-    to second order it lowers lambda_j = omega_j'^2 by lambda_j^2 c_jr^2 / (omega_r^2 - lambda_j),
-    so df_j / f_j = (lambda_j / 2) sum_r c_jr^2 / (omega_r^2 - lambda_j).  The left-out modes are not
-    measured: they are taken at the identified modes' mean spacing above the highest one,
-    omega_{N+n} = omega_N + n (omega_N - omega_1) / (N - 1), each with the identified modes' RMS
-    amplitude at each mass, a_i, and |c_jr| <= sum_i m_i |u_ij| a_i.  Modes of a free racket grow
-    faster than linearly with their order (bending as n^2, torsion as n), so the spacing is the
-    densest they continue with; docs/whatif.rst compares the estimate with the truth.
+    The rigid-body modes (:func:`rigid_shapes`), the N identified modes and r static
+    pseudo-coordinates of the residual flexibility R at the masses
+    (:func:`impact.whatif.residual.residual_flexibility`): with R = U diag(s) U^T (the s above
+    :data:`RESIDUAL_RANK_RTOL` of the largest), shapes U sqrt(s) at the masses and R_pm U / sqrt(s)
+    at the model points, unit stiffness and no mass of their own (module doc); ``residual=False``: none.
     """
-    f = np.asarray(frequency_hz, float)
-    n = f.size
-    w = 2 * np.pi * f
-    dw = (w.max() - w.min()) / (n - 1) if n > 1 else w.max()
-    dw = max(dw, 1e-3 * w.max())
-    w_out = w.max() + dw * np.arange(1, TRUNCATION_TERMS + 1)
-    a = np.sqrt(np.mean(np.asarray(phi_at_masses, float) ** 2, axis=1))            # (n_masses,)
-    c = (np.asarray(mass_kg, float)[:, None] * np.abs(new_at_masses) * a[:, None]).sum(axis=0)   # (N,)
-    lam = np.asarray(new_omega, float) ** 2
-    tail = (1.0 / np.maximum(w_out[None, :] ** 2 - lam[:, None], 1e-12 * w_out[None, :] ** 2)).sum(axis=1)
-    return 0.5 * lam * c ** 2 * tail
+    xy = np.asarray(xy_m, float).reshape(-1, 2)
+    phi_m = shapes_at_points(modal, props, xy, warn=False) if phi_at_masses is None else phi_at_masses
+    omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
+    r_mm, r_pm = residual_flexibility(shape_field(modal), modal.point_xy_m, omega, xy)
+    if not residual:
+        r_mm, r_pm = np.zeros_like(r_mm), np.zeros_like(r_pm)
+    s, vecs = np.linalg.eigh(0.5 * (r_mm + r_mm.T))
+    keep = s > RESIDUAL_RANK_RTOL * float(s.max()) if s.size and s.max() > 0 else np.zeros(s.size, bool)
+    u, s = vecs[:, keep], s[keep]
+    psi = np.hstack([rigid_shapes(props, xy), phi_m, u * np.sqrt(s)])
+    at_points = np.hstack([rigid_shapes(props, modal.point_xy_m), modal.mode_shape, r_pm @ u / np.sqrt(s)])
+    return psi, at_points
+
+
+def _solve(psi, mk, omega, n, scale=1.0):
+    """(omega', v): the N new modes of the modified racket in the basis ``psi`` (module doc), the residual
+    flexibility scaled by ``scale`` (its pseudo-coordinates' stiffness 1 / scale)."""
+    n_res = psi.shape[1] - N_RIGID - n
+    m_tilde = np.diag(np.concatenate([np.ones(N_RIGID + n), np.zeros(n_res)])) + (psi.T * mk) @ psi
+    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2, np.full(n_res, 1.0 / scale)]))
+    lam, vec = linalg.eigh(k_tilde, m_tilde)
+    lam, vec = lam[N_RIGID:], vec[:, N_RIGID:]
+    # the N modes descending from the identified ones (the others are the masses on the residual
+    # flexibility alone, high above the identified band): the assignment on the flexible rows
+    _, cols = optimize.linear_sum_assignment(-np.abs(vec[N_RIGID:N_RIGID + n, :]))
+    cols = np.sort(cols)
+    lam, vec = lam[cols], vec[:, cols]
+    if np.any(lam <= 0):   # pragma: no cover - M~ is positive definite and K~ has rank N + r
+        raise InputError("the modified modal model has a non-positive eigenvalue", place="group /modal")
+    return np.sqrt(lam), vec
 
 
 def shape_frequency_error(mass_kg, new_at_masses, flexible_vec, sigma) -> np.ndarray:

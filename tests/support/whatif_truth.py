@@ -172,6 +172,7 @@ def lead_places(folder) -> dict:
     return {
         "12 o'clock": [(1.0, *rim(0))],
         "3 and 9 o'clock": [(0.5, *rim(90)), (0.5, *rim(-90))],
+        "3 and 9 o'clock, on the rim points": [(0.5, xc, bf), (0.5, xc, -bf)],
         "10 and 2 o'clock": [(0.5, *rim(60)), (0.5, *rim(-60))],
         "throat": [(1.0, throat, 0.0)],
         "handle": [(1.0, 0.06, 0.0)],
@@ -245,6 +246,25 @@ def shape_table(layout="sample"):
             lo_f, hi_f, lo, hi = out.get(name, (np.inf, 0.0, np.inf, 0.0))
             out[name] = (min(lo_f, e_face), max(hi_f, e_face), min(lo, e_field), max(hi, e_field))
     return out
+
+
+def residual_truth(spec_, xy_m, band_hz=WIDE_BAND_HZ) -> np.ndarray:
+    """The FE truth's residual flexibility between points (n, 2) [m]: the elastic flexibility of all its
+    modes above ``band_hz``, sum_r phi_r phi_r^T / omega_r^2 [m/N] (n, n) (impact.whatif.residual)."""
+    from scipy import linalg
+
+    from sample_data import beam_fe
+    edges, mu, j, ei, gj, _ = rt._tuned_distributions(spec_)
+    Kb, Mb = rt._bending_matrices(edges, mu, ei)
+    Kt, Mt = rt._torsion_matrices(edges, j, gj)
+    lam, vec = linalg.eigh(linalg.block_diag(Kb, Kt), linalg.block_diag(Mb, Mt))
+    lam, vec = lam[3:], vec[:, 3:]                      # the three rigid-body modes of the free racket
+    keep = np.sqrt(lam) / (2 * np.pi) >= band_hz
+    nb = Kb.shape[0]
+    xy = np.asarray(xy_m, float).reshape(-1, 2)
+    shape = (beam_fe.hermite_interp(edges, vec[:nb, keep], xy[:, 0])
+             + xy[:, 1][:, None] * beam_fe.linear_interp(edges, vec[nb:, keep], xy[:, 0]))
+    return (shape / lam[keep]) @ shape.T
 
 
 if __name__ == "__main__":    # docs/whatif.rst: python -m tests.support.whatif_truth [sample]; docs/shapes.rst: ... shapes

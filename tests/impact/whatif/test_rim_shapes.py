@@ -136,8 +136,8 @@ PLACES = ("12 o'clock", "3 and 9 o'clock", "10 and 2 o'clock", "throat", "handle
           "12 + throat + handle")
 #: the largest error of the first five modes measured at 15 g on the rackets of whatif_truth.VARIANTS
 #: (docs/whatif.rst), with a margin for the other rackets and masses tried here
-TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.02, "10 and 2 o'clock": 0.003, "throat": 0.003,
-             "handle": 0.003, "12 + 3 and 9": 0.01, "12 + throat + handle": 0.003}
+TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.008, "10 and 2 o'clock": 0.003, "throat": 0.003,
+             "handle": 0.003, "12 + 3 and 9": 0.005, "12 + throat + handle": 0.003}
 
 
 @pytest.mark.parametrize("place", PLACES)
@@ -160,7 +160,8 @@ def test_lead_tape_at_every_place_against_the_fe_truth(rim_models, place, grams)
 @pytest.mark.parametrize("variant", sorted(wt.VARIANTS))
 def test_done_when_tip_three_nine_throat_on_rackets_not_in_sample_data(variant):
     """5-15 g at the tip and at the throat: the first five modes within 0.3 % of the FE truth, MAC > 0.98;
-    at 3 and 9 o'clock within 0.3 % up to 5 g (above, torsion's truncation: docs/whatif.rst)."""
+    at 3 and 9 o'clock within 0.3 % up to 5 g (above, torsion's truncation and the shape 2 mm inside the
+    measured rim points: docs/whatif.rst), and with the tape on the measured rim points within 0.35 % to 15 g."""
     folder, changes = wt.VARIANTS[variant]
     s = wt.spec(folder, **changes)
     model = wt.wide_model(folder, wt.solve(s), "rim")
@@ -170,6 +171,12 @@ def test_done_when_tip_three_nine_throat_on_rackets_not_in_sample_data(variant):
             new, _ = _quiet_edits(model, masses)
             e = wt.paired_errors(new.modal, wt.solve(s, masses))
             assert np.all(np.abs(e[:, 0]) < 0.003) and np.all(e[:, 1] > 0.98), (variant, place, g, e)
+    xc, _, bf, _, _ = wt.frame_geometry(folder)
+    for g in (5.0, 10.0, 15.0):
+        masses = [(g * 5e-4, xc, bf), (g * 5e-4, xc, -bf)]            # on the rim points at 90 and 270 degrees
+        new, _ = _quiet_edits(model, masses)
+        e = wt.paired_errors(new.modal, wt.solve(s, masses))
+        assert np.all(np.abs(e[:, 0]) < 0.0035) and np.all(e[:, 1] > 0.98), (variant, g, e)
 
 
 def test_a_mass_on_a_measured_frame_point_uses_the_measured_shape(rim_models):
@@ -183,15 +190,20 @@ def test_a_mass_on_a_measured_frame_point_uses_the_measured_shape(rim_models):
     np.testing.assert_allclose(field([[x, y]])[0], m.mode_shape[tip], atol=1e-10 * np.abs(m.mode_shape).max())
     masses = check_masses(model.properties, [(0.01, x, y)])
     mod = modify(m, model.properties, masses, warn=False)
-    # the same modification with the exact shapes at the mass, written out
+    # the same modification with the exact shapes at the mass, written out: the rigid-body and identified
+    # modes, and one static pseudo-coordinate of the residual flexibility r there (stiffness 1, no mass)
     from scipy import linalg
 
+    from impact.whatif.residual import family_tail, twist_family
     from impact.whatif.sdm import rigid_shapes
-    psi = np.hstack([rigid_shapes(model.properties, [[x, y]]),
-                     tr.mode_shapes([x], [y])[:, tr.frequency_hz < wt.WIDE_BAND_HZ]])
+    phi = tr.mode_shapes([x], [y])[:, tr.frequency_hz < wt.WIDE_BAND_HZ]
+    omega = 2 * np.pi * m.natural_frequency_hz
+    r = float((phi[0] ** 2 * family_tail(omega, twist_family(field, m.point_xy_m))).sum())
+    psi = np.hstack([rigid_shapes(model.properties, [[x, y]]), phi, [[np.sqrt(r)]]])
     n = m.n_modes
-    K = np.diag(np.concatenate([np.zeros(3), (2 * np.pi * m.natural_frequency_hz) ** 2]))
-    lam = linalg.eigh(K, np.eye(n + 3) + 0.01 * psi.T @ psi, eigvals_only=True)[3:]
+    K = np.diag(np.concatenate([np.zeros(3), omega ** 2, [1.0]]))
+    M = np.diag(np.concatenate([np.ones(n + 3), [0.0]])) + 0.01 * psi.T @ psi
+    lam = linalg.eigh(K, M, eigvals_only=True)[3:3 + n]
     np.testing.assert_allclose(mod.modal.natural_frequency_hz, np.sqrt(lam) / (2 * np.pi), rtol=1e-9)
     e = wt.paired_errors(mod.modal, wt.truth("tsl", [(0.01, x, y)]))
     assert np.all(np.abs(e[:, 0]) < 0.001)

@@ -43,7 +43,8 @@ def test_lead_tape_modes_against_the_fe_truth(folder):
         assert np.all(np.abs(err[:3, 0]) < 0.01), (folder, name, err)
         assert np.all(np.abs(err[:, 0]) < 0.015), (folder, name, err)   # the top mode: truncation (docs)
         assert np.all(err[:, 1] > 0.95), (folder, name, err)
-        # SDM frequencies are Rayleigh-Ritz upper bounds of the truth's (to the shapes' accuracy)
+        # with the estimated residual flexibility the SDM is no longer a Rayleigh-Ritz upper bound, but the
+        # estimate stays on the stiff side of the truth here (a factor 0.6-1.9 of the true residual)
         assert np.all(err[:, 0] > -2e-3), (folder, name, err)
         assert np.all(report.new_frequency_hz <= report.base_frequency_hz * (1 + 1e-12))  # mass lowers them
 
@@ -90,22 +91,27 @@ def test_zero_mass_changes_nothing():
 def test_new_modes_are_mass_normalised_and_orthogonal_to_the_new_rigid_body():
     """With the masses, phi'^T M' phi' = I and the flexible modes carry no rigid-body momentum.
 
-    The racket's mass matrix in its own modal coordinates is the identity, so for shapes
-    phi' = [psi phi] V: V^T (I + sum m psi psi^T) V = I; the rigid-body momentum of mode k
-    is sum over the racket's mass (zero for the old modes) plus m_i psi(x_i) phi'_k(x_i).
+    The racket's mass matrix in its own modal coordinates is the identity (the residual's
+    pseudo-coordinates have no mass), so with the basis psi at the masses and the new modes' coordinates
+    V: V^T (diag(I, 0) + sum m psi psi^T) V = I; the rigid-body momentum of mode k is the racket's
+    (sqrt(M) V_0k; zero for the old modes) plus m_i psi(x_i) V_k.
     """
     model = wt.identified_model("eos120a")
     masses = wt.placements("eos120a")["3 and 9 o'clock, 2 x 5 g"]
     mod = modify(model.modal, model.properties, check_masses(model.properties, masses), warn=False)
-    from impact.whatif.sdm import rigid_shapes, shapes_at_points
+    from impact.whatif.sdm import N_RIGID, modification_basis
     xy = np.array([[m[1], m[2]] for m in masses])
     mk = np.array([m[0] for m in masses])
-    psi = np.hstack([rigid_shapes(model.properties, xy), shapes_at_points(model.modal, model.properties, xy)])
-    basis_pts = np.hstack([rigid_shapes(model.properties, model.modal.point_xy_m), model.modal.mode_shape])
-    V, *_ = np.linalg.lstsq(basis_pts, mod.modal.mode_shape, rcond=None)
-    gram = V.T @ (np.eye(psi.shape[1]) + (psi.T * mk) @ psi) @ V
+    psi, at_points = modification_basis(model.modal, model.properties, xy)
+    V = mod.coordinates
+    n = model.modal.n_modes
+    assert psi.shape[1] == V.shape[0] > N_RIGID + n             # the residual's pseudo-coordinates are in
+    np.testing.assert_allclose(at_points @ V, mod.modal.mode_shape, atol=1e-12 * np.abs(mod.modal.mode_shape).max())
+    structure = np.diag(np.concatenate([np.ones(N_RIGID + n), np.zeros(V.shape[0] - N_RIGID - n)]))
+    gram = V.T @ (structure + (psi.T * mk) @ psi) @ V
     np.testing.assert_allclose(gram, np.eye(len(gram)), atol=1e-9)
-    # momentum in translation: integral of rho phi' (= V[0] sqrt(M)) plus the masses' share
+    # momentum in translation: integral of rho phi' (= V[0] sqrt(M); the pseudo-coordinates carry no
+    # mass) plus the masses' share
     momentum = V[0] * np.sqrt(model.properties.mass_kg) + (mk[:, None] * (psi @ V)).sum(axis=0)
     np.testing.assert_allclose(momentum, 0.0, atol=1e-9)
 
@@ -144,7 +150,7 @@ def test_cli_writes_the_variant_with_provenance(tmp_path, capsys):
     rc = impact_main(["whatif", str(src), "--add-mass", "0.004", "0.69", "0", "--name", "IS-10 tape", "-o", str(out)])
     text = capsys.readouterr().out
     assert rc == 0
-    for word in ("mass", "balance", "swingweight", "twistweight", "mode 1", "->", "truncated", "4 identified"):
+    for word in ("mass", "balance", "swingweight", "twistweight", "mode 1", "->", "residual flexibility", "4 identified"):
         assert word in text, word
     v = read_model(out, require=("properties", "modal"))
     assert v.name == "IS-10 tape"
