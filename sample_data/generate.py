@@ -25,9 +25,9 @@ Every choice and its source: the module docs of racket_truth and contact_truth,
 the comments in ``PROPERTIES`` and ``RACKETS`` below, and docs/sample_data.rst.
 Everything is seeded and written with fixed formatting, and the truth is rounded
 before it is sampled; regenerating reproduces the files within the tolerances of
-tests/test_sample_data.py (decoded values: the tuned eigen-solution moves by
-~1e-9 relative with the CPU's BLAS kernels).  Hammer records are quantised as by
-a 24-bit converter.
+sample_data/compare.py (decoded values: the tuned eigen-solution moves by
+~1e-9 relative with the CPU's BLAS kernels), and a committed file so reproduced is
+kept as it is.  Hammer records are quantised as by a 24-bit converter.
 
 Run ``python sample_data/generate.py [--out DIR] [--only NAME ...]``.
 """
@@ -505,13 +505,39 @@ replicas = {r['bootstrap']}
     return doc
 
 
+def _keep_or_replace(made: Path, folder: Path) -> list[str]:
+    """Move the regenerated files of ``made`` into ``folder``, keeping each existing file that the new one
+    reproduces within the numerics' tolerances (:mod:`sample_data.compare`: the tree stays clean); the
+    names of the files replaced."""
+    import os
+    import shutil
+
+    from sample_data.compare import difference
+    folder.mkdir(parents=True, exist_ok=True)
+    replaced = []
+    for new in sorted(made.iterdir()):
+        old = folder / new.name
+        if old.is_file() and difference(new, old) is None:
+            continue
+        tmp = folder / f".{new.name}.generate-tmp"
+        shutil.copyfile(new, tmp)
+        os.replace(tmp, old)                 # whole files only: never a partly written one
+        replaced.append(new.name)
+    return replaced
+
+
 def main(argv=None) -> int:
+    import tempfile
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=HERE, help="folder to write the racket folders into")
     ap.add_argument("--only", nargs="*", choices=sorted(RACKETS), help="only these rackets")
     args = ap.parse_args(argv)
     for folder in args.only or RACKETS:
-        generate_racket(folder, args.out)
+        with tempfile.TemporaryDirectory(prefix="sample-data-") as tmp:
+            generate_racket(folder, Path(tmp))
+            replaced = _keep_or_replace(Path(tmp) / folder, args.out / folder)
+        print(f"{folder}: " + (f"wrote {', '.join(replaced)}" if replaced else "unchanged")
+              + " (files reproduced within the tolerances of sample_data/compare.py are kept)", flush=True)
     return 0
 
 

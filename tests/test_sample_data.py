@@ -37,8 +37,7 @@ RACKETS = ("is10", "tsl", "eos120a", "wood")
 TABLE2_HZ = {"is10": (205, 400, 493, 532), "tsl": (200, 474, 557, 581), "eos120a": (137, 322, 391, 605)}
 TABLE1_REDUCED_MASS_KG = {"is10": 0.179, "tsl": 0.152, "eos120a": 0.206}
 TRUTH_RTOL = 1e-6      # the tuned eigen-solution moves by ~3e-9 relative across BLAS kernels
-UFF_PEAK_TOL = 2e-5    # of a record's peak: the phase drift of a 3e-9 frequency change over the record
-JSON_RTOL = 1e-6
+from sample_data.compare import difference  # noqa: E402  (the tolerances: sample_data/compare.py)
 
 
 
@@ -371,64 +370,6 @@ def test_sample_data_is_under_20_mb():
     assert total < 20e6
 
 
-def _last_digit_unit(cell: str) -> float:
-    """One unit of the last digit written in a CSV cell ("0.00401916" -> 1e-8, "671.525" -> 1e-3)."""
-    mant, _, exp = cell.lower().partition("e")
-    decimals = len(mant.split(".")[1]) if "." in mant else 0
-    return 10.0 ** (int(exp or 0) - decimals)
-
-
-def _same_csv(made: Path, committed: Path):
-    a, b = made.read_text().splitlines(), committed.read_text().splitlines()
-    assert len(a) == len(b) and a[0] == b[0], made.name
-    for line_no, (ra, rb) in enumerate(zip(a[1:], b[1:]), start=2):
-        for ca, cb in zip(ra.split(","), rb.split(","), strict=True):
-            try:
-                fa, fb = float(ca), float(cb)
-            except ValueError:
-                assert ca == cb, f"{committed}: line {line_no}: {ca!r} != {cb!r}"
-                continue
-            unit = max(_last_digit_unit(ca), _last_digit_unit(cb))
-            assert abs(fa - fb) <= 1.01 * unit, f"{committed}: line {line_no}: {ca} != {cb}"
-
-
-def _same_numbers(a, b, where):
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and a.keys() == b.keys(), where
-        for k in a:
-            _same_numbers(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _same_numbers(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        assert math.isclose(a, b, rel_tol=JSON_RTOL, abs_tol=1e-12), f"{where}: {a} != {b}"
-    else:
-        assert a == b, f"{where}: {a!r} != {b!r}"
-
-
-def _same_uff(made: Path, committed: Path):
-    import pyuff
-    ua, ub = pyuff.UFF(str(made)), pyuff.UFF(str(committed))
-    ta, tb = ua.get_set_types(), ub.get_set_types()
-    np.testing.assert_array_equal(ta, tb)
-    for i in range(len(ta)):
-        da, db = ua.read_sets(i), ub.read_sets(i)
-        assert da.keys() == db.keys(), f"{committed}: dataset {i}"
-        for k in da:
-            va, vb = da[k], db[k]
-            if isinstance(va, np.ndarray) and va.dtype.kind in "fc" and va.ndim == 1 and k == "data":
-                peak = np.abs(vb).max()
-                np.testing.assert_allclose(va, vb, rtol=0, atol=UFF_PEAK_TOL * peak,
-                                           err_msg=f"{committed}: dataset {i} ({k})")
-            elif isinstance(va, np.ndarray):
-                np.testing.assert_allclose(va, vb, rtol=1e-12, err_msg=f"{committed}: dataset {i} ({k})")
-            elif isinstance(va, float):
-                assert math.isclose(va, vb, rel_tol=1e-12), f"{committed}: dataset {i} ({k})"
-            else:
-                assert va == vb, f"{committed}: dataset {i} ({k}): {va!r} != {vb!r}"
-
-
 def test_regenerating_reproduces_committed_files(tmp_path):
     gen.main(["--out", str(tmp_path)])
     for folder in RACKETS:
@@ -436,12 +377,36 @@ def test_regenerating_reproduces_committed_files(tmp_path):
         committed = sorted(p.name for p in (SAMPLE / folder).iterdir() if p.suffix in (".toml", ".csv", ".uff", ".json"))
         assert made == committed
         for name in made:
-            a, b = tmp_path / folder / name, SAMPLE / folder / name
-            if a.suffix == ".csv":
-                _same_csv(a, b)
-            elif a.suffix == ".uff":
-                _same_uff(a, b)
-            elif a.suffix == ".json":
-                _same_numbers(json.loads(a.read_text()), json.loads(b.read_text()), f"{folder}/{name}")
-            else:
-                _same_numbers(tomllib.loads(a.read_text()), tomllib.loads(b.read_text()), f"{folder}/{name}")
+            d = difference(tmp_path / folder / name, SAMPLE / folder / name)
+            assert d is None, d
+
+
+def test_compare_keeps_what_the_numerics_move_and_names_the_rest(tmp_path):
+    """sample_data/compare.py: a regenerated file within the numerics' tolerances is the committed one
+    (make sample-data keeps it); beyond them the difference is named."""
+    import pyuff
+
+    from modalid.io.uff import _write_sets
+
+    def pair(name, made, committed):
+        a, b = tmp_path / f"made_{name}", tmp_path / f"committed_{name}"
+        a.write_text(made)
+        b.write_text(committed)
+        return difference(a, b)
+    assert pair("t.csv", "x_m,region\n1.234568,face\n", "x_m,region\n1.234567,face\n") is None
+    assert "line 2: 1.23458 != 1.234567" in pair("t.csv", "x_m,region\n1.23458,face\n", "x_m,region\n1.234567,face\n")
+    assert "'frame' != 'face'" in pair("t.csv", "x_m,region\n1.234567,frame\n", "x_m,region\n1.234567,face\n")
+    assert pair("t.json", '{"f": [205.00000058]}', '{"f": [205.0000011]}') is None      # BLAS kernels (seen)
+    assert ".f[0]" in pair("t.json", '{"f": [205.001]}', '{"f": [205.0000011]}')
+    # a UFF time record: 1e-7 of its peak kept (converter levels), 1e-3 named
+    sets = pyuff.UFF(str(SAMPLE / "is10" / "hammer_test.uff")).read_sets([0, 1, 2])
+    assert [s["type"] for s in sets][-1] == 58
+
+    def uff(name, scale):
+        path = tmp_path / name
+        out = [dict(s, data=s["data"] + scale * np.abs(s["data"]).max()) if s["type"] == 58 else s for s in sets]
+        _write_sets(path, out)               # pyuff's writer, its leaked handles closed (modalid.io.uff)
+        return path
+    base = uff("base.uff", 0.0)
+    assert difference(uff("near.uff", 1e-7), base) is None
+    assert "dataset 2 (data)" in difference(uff("far.uff", 1e-3), base)
