@@ -291,7 +291,10 @@
     const notes = ["The same point on different rackets is the same offset from each racket's own head centre; " +
       "values between the grid nodes are bilinear interpolations of the nodes' predictions.",
       "Sweet area: the share of the head ellipse where the quantity reaches the threshold (impact map's rule, " +
-      "4 \u00d7 4 sub-cells per grid cell, exact cell areas)."];
+      "4 \u00d7 4 sub-cells per grid cell, exact cell areas), on this page's " +
+      `${(1000 * D.rackets[0].step_m).toFixed(1)} mm grid (impact explore --grid-step-m); impact map and compare ` +
+      `use ${(1000 * D.map_step_m).toFixed(1)} mm by default, and a small area differs between the two grids by ` +
+      "about a grid cell's worth."];
     D.rackets.forEach(r => {
       const f = r.speeds[state.s].flags;
       for (const w in f) if (f[w]) notes.push(`${r.name}: ${w} at ${f[w]} grid node(s)`);

@@ -26,6 +26,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from impact.defaults import DEFAULT_MAP_STEP_M
 from impact.analysis.explore_data import QUANTITIES
 from impact.views import html
 from modalid import __version__
@@ -89,6 +90,7 @@ def page_data(data) -> dict:
         "speeds": list(data.ball_speeds_m_per_s),
         "conditions": [html.conditions_text(c, ref_grip) for c in data.conditions],
         "reference": data.reference, "refine": REFINE, "rackets": rackets,
+        "map_step_m": DEFAULT_MAP_STEP_M,
     }
 
 

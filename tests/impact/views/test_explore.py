@@ -188,6 +188,7 @@ const t0 = gd.data.find(t => t.meta && t.meta.role === "map");
 gd.emit("plotly_click", {points: [{x: P.points[0][2], y: P.points[0][1], data: t0}]});
 await new Promise(r => setTimeout(r, 50));
 out.pinned = document.querySelectorAll("#pinned table").length;
+out.notes = document.getElementById("notes").textContent;
 out.areaTable = Array.from(document.querySelectorAll("#areas-table tr[data-racket]")).map(tr => tr.dataset.racket);
 """
 
@@ -280,6 +281,8 @@ def test_the_page_in_a_browser_shows_every_racket_and_the_predicted_values(tmp_p
     row = _predict_csv(models[names[k]], got["V_B"]["x_m"], got["V_B"]["y_m"], 25.0, tmp_path)
     _close(got["V_B"]["v"], row["ball_exit_speed_m_per_s"], "V_B at 25 m/s")
     assert out["pinned"] == 1
+    # the notes say on which grid the sweet areas are, and impact map's / compare's default beside it
+    assert f"{1000 * STEP:.1f} mm grid" in out["notes"] and "use 2.5 mm by default" in out["notes"], out["notes"]
 
 
 def test_four_rackets_at_three_ball_speeds_weigh_at_most_ten_megabytes(tmp_path, capsys):
