@@ -11,6 +11,7 @@ import numpy as np
 
 from modalid.errors import InputError, SchemaError
 from modalid.inputs import input_file
+from modalid.outputs import atomic_path
 
 
 @contextlib.contextmanager
@@ -28,6 +29,18 @@ def new_file(tmp):
         yield f
     with open(tmp, "wb") as fh:
         fh.write(buf.getbuffer())
+
+
+@contextlib.contextmanager
+def schema_file(path, schema: str, version: int):
+    """Yield a new HDF5 file of ``schema`` (its ``schema`` and ``schema_version`` attributes set) that
+    replaces ``path`` atomically when the block succeeds (:func:`modalid.outputs.atomic_path` +
+    :func:`new_file`): the one writer of the toolkit's files."""
+    with atomic_path(Path(path)) as tmp:
+        with new_file(tmp) as f:
+            f.attrs["schema"] = schema
+            f.attrs["schema_version"] = version
+            yield f
 
 
 def schema_version_of(f: h5py.File, path, newest: int) -> int:

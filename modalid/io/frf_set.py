@@ -34,8 +34,7 @@ import numpy as np
 
 from modalid.data import FRF_UNITS, FrfSet, HitLog, HitSpectra
 from modalid.errors import SchemaError, ValidationError
-from modalid.hdf5 import new_file, open_hdf5, schema_of, schema_version_of
-from modalid.outputs import atomic_path
+from modalid.hdf5 import open_hdf5, schema_file, schema_of, schema_version_of
 from modalid.io.records import RESPONSE_UNITS
 
 SCHEMA = "frf-set"
@@ -56,41 +55,38 @@ def _num_ds(g, name, data, unit):
 def write_frf_set(path, s: FrfSet) -> Path:
     """Write an FRF set atomically."""
     path = Path(path)
-    with atomic_path(path) as tmp:
-        with new_file(tmp) as f:
-            f.attrs["schema"] = SCHEMA
-            f.attrs["schema_version"] = SCHEMA_VERSION
-            f.attrs["frf_kind"] = s.frf_kind
-            f.attrs["estimator"] = s.estimator
-            f.attrs["exponential_window_tau_s"] = s.exponential_window_tau_s
-            f.attrs["measured_direction"] = s.measured_direction
-            _num_ds(f, "frequency_hz", s.frequency_hz, "Hz")
-            _num_ds(f, "frf", s.frf, FRF_UNITS[s.frf_kind])
-            _num_ds(f, "coherence", s.coherence, "1")
-            _text_ds(f, "output_point_id", s.output_point_id)
-            _text_ds(f, "input_point_id", s.input_point_id)
-            _text_ds(f, "point_id", s.point_id)
-            _num_ds(f, "point_xy_m", s.point_xy_m, "m")
-            _text_ds(f, "point_region", s.point_region)
-            h = f.create_group("hits")
-            _text_ds(h, "input_point_id", s.hits.input_point_id)
-            _num_ds(h, "hit", s.hits.hit, "1")
-            _num_ds(h, "accepted", s.hits.accepted, "1")
-            _text_ds(h, "reason", s.hits.reason)
-            _num_ds(h, "n_averaged", s.n_averaged, "1")
-            if s.measured is not None:
-                _num_ds(f, "measured", np.asarray(s.measured, dtype=np.int8), "1")
-            if s.spectra is not None:
-                resp_unit = {"receptance": RESPONSE_UNITS["displacement"], "mobility": RESPONSE_UNITS["velocity"],
-                             "accelerance": RESPONSE_UNITS["acceleration"]}[s.frf_kind]
-                g = h.create_group("spectra")
-                sp = s.spectra
-                _num_ds(g, "hit_row", sp.hit_row, "1")
-                _num_ds(g, "input_index", sp.input_index, "1")
-                _num_ds(g, "measured", sp.measured, "1")
-                _num_ds(g, "force", sp.force, "N")
-                _num_ds(g, "response", sp.response, resp_unit)
-                g.attrs["note"] = "numpy rfft of the windowed records, 0 Hz dropped (lines of frequency_hz)"
+    with schema_file(path, SCHEMA, SCHEMA_VERSION) as f:
+        f.attrs["frf_kind"] = s.frf_kind
+        f.attrs["estimator"] = s.estimator
+        f.attrs["exponential_window_tau_s"] = s.exponential_window_tau_s
+        f.attrs["measured_direction"] = s.measured_direction
+        _num_ds(f, "frequency_hz", s.frequency_hz, "Hz")
+        _num_ds(f, "frf", s.frf, FRF_UNITS[s.frf_kind])
+        _num_ds(f, "coherence", s.coherence, "1")
+        _text_ds(f, "output_point_id", s.output_point_id)
+        _text_ds(f, "input_point_id", s.input_point_id)
+        _text_ds(f, "point_id", s.point_id)
+        _num_ds(f, "point_xy_m", s.point_xy_m, "m")
+        _text_ds(f, "point_region", s.point_region)
+        h = f.create_group("hits")
+        _text_ds(h, "input_point_id", s.hits.input_point_id)
+        _num_ds(h, "hit", s.hits.hit, "1")
+        _num_ds(h, "accepted", s.hits.accepted, "1")
+        _text_ds(h, "reason", s.hits.reason)
+        _num_ds(h, "n_averaged", s.n_averaged, "1")
+        if s.measured is not None:
+            _num_ds(f, "measured", np.asarray(s.measured, dtype=np.int8), "1")
+        if s.spectra is not None:
+            resp_unit = {"receptance": RESPONSE_UNITS["displacement"], "mobility": RESPONSE_UNITS["velocity"],
+                         "accelerance": RESPONSE_UNITS["acceleration"]}[s.frf_kind]
+            g = h.create_group("spectra")
+            sp = s.spectra
+            _num_ds(g, "hit_row", sp.hit_row, "1")
+            _num_ds(g, "input_index", sp.input_index, "1")
+            _num_ds(g, "measured", sp.measured, "1")
+            _num_ds(g, "force", sp.force, "N")
+            _num_ds(g, "response", sp.response, resp_unit)
+            g.attrs["note"] = "numpy rfft of the windowed records, 0 Hz dropped (lines of frequency_hz)"
     return path
 
 

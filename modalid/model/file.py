@@ -47,9 +47,8 @@ from modalid.data import (OPTIONAL_PROPERTIES, PROPERTY_FIELDS, Ball, DynamicLaw
                           Provenance, RacketModel, Source, StringBed)
 from modalid.errors import SchemaError, ToolkitError, ValidationError
 from modalid.physics.laws import DAMPINGS, LAWS
-from modalid.outputs import atomic_path
 from modalid.units import unit_of
-from modalid.hdf5 import new_file, open_hdf5, schema_of, schema_version_of  # noqa: F401  (re-exported)
+from modalid.hdf5 import new_file, open_hdf5, schema_file, schema_of, schema_version_of  # noqa: F401  (re-exported)
 from modalid.model.checks import check_model
 from modalid.model.replicas import (read_modal_replicas, read_stringbed_replicas, write_modal_replicas, write_stringbed_replicas)
 
@@ -182,25 +181,22 @@ def write_model(path, model: RacketModel) -> Path:
         The file written.
     """
     path = Path(path)
-    with atomic_path(path) as tmp:
-        with new_file(tmp) as f:
-            f.attrs["schema"] = SCHEMA
-            f.attrs["schema_version"] = SCHEMA_VERSION
-            f.attrs["name"] = model.name
-            f.attrs["created_utc"] = model.created_utc or now_utc()
-            f.attrs["created_by"] = model.created_by or _created_by()
-            if model.properties is not None:
-                _write_properties(f.create_group("properties"), model.properties)
-            if model.modal is not None:
-                _write_modal(f.create_group("modal"), model.modal)
-            if model.stringbed is not None:
-                _write_stringbed(f.create_group("stringbed"), model.stringbed)
-            _write_replicas(f, model)
-            if model.ball is not None:
-                b = f.create_group("ball")
-                b.attrs["mass_kg"] = model.ball.mass_kg
-                b.attrs["diameter_m"] = model.ball.diameter_m
-            _write_provenance(f.create_group("provenance"), model.provenance)
+    with schema_file(path, SCHEMA, SCHEMA_VERSION) as f:
+        f.attrs["name"] = model.name
+        f.attrs["created_utc"] = model.created_utc or now_utc()
+        f.attrs["created_by"] = model.created_by or _created_by()
+        if model.properties is not None:
+            _write_properties(f.create_group("properties"), model.properties)
+        if model.modal is not None:
+            _write_modal(f.create_group("modal"), model.modal)
+        if model.stringbed is not None:
+            _write_stringbed(f.create_group("stringbed"), model.stringbed)
+        _write_replicas(f, model)
+        if model.ball is not None:
+            b = f.create_group("ball")
+            b.attrs["mass_kg"] = model.ball.mass_kg
+            b.attrs["diameter_m"] = model.ball.diameter_m
+        _write_provenance(f.create_group("provenance"), model.provenance)
     return path
 
 
