@@ -51,6 +51,9 @@ def run(args):
         model = with_beam_modes(model, args.beam_modes_hz)
     cmp = compare_methods(model, cond, n_centreline=args.centerline, grid_step_m=args.grid_step_m)
     written = write_outputs(cmp, out)
+    if args.beam_modes_hz is not None:
+        print(f"note: the racket's modes replaced by a uniform free-free beam's (--beam-modes-hz "
+              f"{args.beam_modes_hz:g}: 3 modes from {args.beam_modes_hz:g} Hz, 0.5 % damping)")
     for line in summary_lines(cmp):
         print(line)
     print(f"wrote {', '.join(str(w) for w in written)}")

@@ -53,11 +53,10 @@ def test_beam_like_racket_differences(beam_cmp):
 
 
 def test_cli_writes_a_self_contained_page(tmp_path, capsys):
-    model = with_beam_modes(racket(stringbed()), 205.0)
-    path = write_model(tmp_path / "r.h5", model)
+    path = write_model(tmp_path / "r.h5", racket(stringbed()))
     out = tmp_path / "cmp"
     rc = main(["compare-methods", str(path), "--ball-speed-m-per-s", "20", "--racket-speed-m-per-s", "0",
-               "--centerline", "7", "--grid-step-m", "0.05", "-o", str(out)])
+               "--centerline", "7", "--grid-step-m", "0.05", "--beam-modes-hz", "205", "-o", str(out)])
     assert rc == 0
     page = (out / "index.html").read_text()
     assert page.count("data:image/png;base64,") == 12 + 3 + 3     # + force pulses and mode-1 amplitudes
@@ -69,7 +68,8 @@ def test_cli_writes_a_self_contained_page(tmp_path, capsys):
     assert len(summary) == 5 * 5
     tc = summary[summary.quantity == "Tc"]
     assert set(tc.unit) == {"s"} and tc.approximate.between(1e-3, 1e-2).all()   # SI seconds, not ms
-    assert "Tc at throat" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "Tc at throat" in printed and "replaced by a uniform free-free beam's (--beam-modes-hz 205" in printed
 
 
 @pytest.mark.parametrize("extra,msg", [(["--grid-step-m", "-1"], "--grid-step-m"),
