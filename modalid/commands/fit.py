@@ -161,7 +161,7 @@ def write_plots(ident, folder, model, output, helper) -> list:
     if not pages:                          # the interactive pages: with the explore extra
         print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
               "(pip install 'modalid-impact[explore]'); the PNG plots are written")
-    calls = [(("frf_fit.png", "auto_mac.png"), pages[:1]), (("stabilization.png", "mode_shapes.png"), pages[1:])]
+    calls = [(("frf_fit.png", "auto_mac.png"), ()), (("stabilization.png", "mode_shapes.png"), pages)]
     light = dataclasses.replace(ident, frf_set=dataclasses.replace(ident.frf_set, spectra=None))   # not drawn
     with OutputSet() as outs:
         *rendered, _ = helper.run([(render_fit_plots, (light, *c)) for c in calls],

@@ -47,20 +47,9 @@ def auto_mac_figure(ident):
 
 
 def mode_shapes_figure(ident):
-    """The page ``mode_shapes.png``: one panel a mode (:func:`mode_grid`), each divided by its largest |phi|
-    (in its title), one colour bar for all (a colour bar is an axes of its own)."""
-    nr, nc = mode_grid(ident.n_modes)
-    w, h = 7.0 * nc + 0.8, 3.2 * nr
-    fig = _figure((w, h))
-    axes = fig.subplots(nr, nc, squeeze=False)
-    right = 1 - 1.1 / w
-    fig.subplots_adjust(left=0.7 / w, right=right, bottom=0.5 / h, top=1 - 0.35 / h, wspace=0.22, hspace=0.45)
-    for k, ax in enumerate(axes.ravel()):
-        plot_mode_shape(ident, k, ax, colorbar=False, normalised=True)
-    mappable = [c for c in axes[0, 0].collections if c.get_array() is not None][-1]
-    cax = fig.add_axes((right + 0.25 / w, 0.5 / h, 0.12 / w, 1 - 0.85 / h))
-    fig.colorbar(mappable, cax=cax, label="phi / max |phi| of each mode", ticks=[-1, -0.5, 0, 0.5, 1])
-    return fig
+    """The page ``mode_shapes.png``: every mode a small multiple (:mod:`modalid.identify.plots_shapes`)."""
+    from modalid.identify.plots_shapes import mode_shapes_figure as page
+    return page(ident, _figure)
 
 
 def _frf_fit_figure(ident):

@@ -134,6 +134,12 @@ def plot_auto_mac(ident, ax=None):
     return ax
 
 
+def is_planar(xy) -> bool:
+    """Whether the points (n, 2) [m] span an area (a racket's face) rather than a line (a beam)."""
+    span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
+    return len(xy) >= 3 and span[1] > 1e-9 * max(span[0], 1e-12) and span[0] > 1e-9 * max(span[1], 1e-12)
+
+
 def face_outline(xy, face):
     """Head ellipse (x_c, a, b) [m] enclosing the face points: their extent plus 8 %."""
     pts = xy[face] if face.sum() >= 3 else xy
@@ -184,8 +190,8 @@ def plot_mode_shape(ident, k, ax=None, colorbar=True, normalised=False):
     if normalised:
         phi = phi / (peak or 1.0)
         unit = "phi / max |phi|"
-    span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
-    if len(xy) < 3 or span[1] <= 1e-9 * max(span[0], 1e-12) or span[0] <= 1e-9 * max(span[1], 1e-12):
+    if not is_planar(xy):
+        span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
         axis = 0 if span[0] >= span[1] else 1
         order = np.argsort(xy[:, axis])
         ax.plot(xy[order, axis], phi[order], "o-", color="tab:blue")

@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 from modalid.frf.plots import plot_frf, plot_hits, pulse_window_ms  # noqa: E402
 from modalid.frf.hits import check_hits  # noqa: E402
-from modalid.identify import fit_plots, plots, plots_frf  # noqa: E402
+from modalid.identify import fit_plots, plots, plots_frf, plots_shapes  # noqa: E402
 from modalid.identify.pipeline import identify  # noqa: E402
 from modalid.settings import FitSettings  # noqa: E402
 from modalid.io.records import Hit  # noqa: E402
@@ -149,6 +149,30 @@ def test_mode_shape_fill_covers_the_face_only_and_the_colour_bar_matches_the_pan
     assert h_cb == pytest.approx(h_ax, abs=2.0)
     lim = np.max(np.abs(mm.mode_shape[:, 0]))
     assert ax.collections[-1].get_clim() == pytest.approx((-lim, lim))   # symmetric about 0
+
+
+def test_mode_shapes_page_draws_every_mode_at_every_point_normalised_with_its_title(ident):
+    from matplotlib.figure import Figure
+    fig = plots_shapes.mode_shapes_figure(ident, lambda size: Figure(figsize=size))
+    mm = ident.modal_model()
+    ax = [a for a in fig.axes if a.texts][0]
+    sc = ax.collections[-1]
+    n, xy = ident.n_modes, mm.point_xy_m
+    off = plots_shapes.cell_offsets(xy, n)
+    want_xy = np.concatenate([xy + o for o in off])
+    np.testing.assert_allclose(sc.get_offsets(), want_xy, rtol=0, atol=1e-12)       # every point of every mode
+    phi = mm.mode_shape / np.max(np.abs(mm.mode_shape), axis=0)
+    np.testing.assert_allclose(sc.get_array(), phi.T.ravel(), rtol=1e-12, atol=1e-15)   # its value, -1..1
+    assert sc.get_clim() == (-1, 1)
+    titles = [t.get_text() for t in ax.texts]
+    assert len(titles) == n
+    for k, title in enumerate(titles):
+        assert title.startswith(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz")
+        assert f"max |phi| {np.max(np.abs(mm.mode_shape[:, k])):.3g} 1/sqrt(kg)" in title
+    # the cells do not overlap: each mode's points lie in its own column and row
+    nr, nc, w, h = plots_shapes.cell_layout(xy, n)
+    span = np.ptp(xy, axis=0)
+    assert w > span[0] and h > span[1]
 
 
 def _hit(point, fs=4096.0, n=2048, onset=40, width=4, second=None):
