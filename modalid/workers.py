@@ -18,6 +18,7 @@ Two pieces (docs/identification_plots.rst, "How the plots keep up with the fit")
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import gc
@@ -26,10 +27,13 @@ import pickle
 import signal
 import sys
 import threading
+import time
 import traceback
 
 PR_SET_PDEATHSIG = 1
 WATCHDOG_PERIOD_S = 0.5
+#: how long :meth:`Prepared.close` waits for its helper to end before it kills it [s]
+END_TIMEOUT_S = 5.0
 
 
 def _parent_death_signal() -> bool:
@@ -63,11 +67,15 @@ class WorkerError(RuntimeError):
     sent back)."""
 
 
-def _send(fd: int, obj) -> None:
-    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+def _write(fd: int, data: bytes) -> None:
+    """One message: its length (8 bytes) and ``data``."""
     view = memoryview(len(data).to_bytes(8, "little") + data)
     while view:
         view = view[os.write(fd, view):]
+
+
+def _send(fd: int, obj) -> None:
+    _write(fd, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
 
 
 def _recv(fd: int):
@@ -96,8 +104,21 @@ def _outcome(fn, args):
         return ("error", exc, text)
 
 
-def _serve(prepare, down: int, up: int) -> None:
-    """The helper's life: prepare, read the calls, run them on as many processes, send the outcomes."""
+def _serve_one(prepared, k: int, down: int, up: int) -> None:
+    """Read the calls, run the ``k``-th, send its outcome (or the failure of ``prepare``)."""
+    try:
+        calls = _recv(down)
+    except EOFError:                       # the command ended before it needed the helper
+        return
+    if prepared[0] == "error":             # e.g. matplotlib missing: the command raises the same error
+        _send(up, prepared)
+        return
+    if k < len(calls):
+        _send(up, _outcome(*calls[k]))
+
+
+def _serve(prepare, pipes) -> None:
+    """The helper's life: prepare, fork one prepared clone a pipe pair beyond the first, each serving its own."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C and ends its helpers
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     # a short life: no cyclic garbage collection, whose passes over every object of the command's heap would
@@ -105,36 +126,39 @@ def _serve(prepare, down: int, up: int) -> None:
     gc.disable()
     gc.freeze()
     prepared = _outcome(prepare, ())
-    try:
-        calls = _recv(down)
-    except EOFError:                       # the command ended before it needed the helper
-        return
-    if prepared[0] == "error":             # e.g. matplotlib missing: the command raises the same error
-        _send(up, [prepared])
-        return
-    children = []
-    for fn, args in calls[1:]:             # one fork a call beyond the first, each prepared already
-        r, w = os.pipe()
-        me = os.getpid()
+    me, clones = os.getpid(), []
+    for k in range(1, len(pipes)):
         pid = os.fork()
-        if pid == 0:
+        if pid == 0:                       # a clone: its own pipes only
             try:
-                os.close(r)
+                for n, fds in enumerate(pipes):
+                    if n != k:
+                        for fd in fds:
+                            os.close(fd)
                 die_with_parent(me)
-                _send(w, _outcome(fn, args))
+                _serve_one(prepared, k, *pipes[k])
             finally:
                 os._exit(0)
-        os.close(w)
-        children.append((pid, r))
-    outcomes = [_outcome(*calls[0])]
-    for pid, r in children:
-        try:
-            outcomes.append(_recv(r))
-        except EOFError:
-            outcomes.append(("error", WorkerError("a helper process died before it answered"), ""))
-        os.close(r)
-        os.waitpid(pid, 0)
-    _send(up, outcomes)
+        clones.append(pid)
+
+    def end_clones(signum, frame):         # the command ends its helper: the clones go first, reaped
+        for pid in clones:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        for pid in clones:
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, 0)
+        os._exit(1)
+    signal.signal(signal.SIGTERM, end_clones)
+    for fds in pipes[1:]:
+        for fd in fds:
+            os.close(fd)
+    try:
+        _serve_one(prepared, 0, *pipes[0])
+    finally:
+        for pid in clones:                 # every clone answered (or the command ended): reap them
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, 0)
 
 
 def _resolve(prepare):
@@ -153,87 +177,129 @@ class Prepared:
     """A helper process forked now that runs ``prepare()`` while the command goes on (module doc).
 
     ``prepare``: a function, or "package.module:function" (imported in the helper only: the fork does not wait
-    for the import).  Use as a context manager; :meth:`run` at most once.
+    for the import).  ``processes``: how many calls :meth:`run` may run at once (the helper forks the others,
+    prepared, as soon as it is).  Use as a context manager; :meth:`run` at most once.
     """
 
-    def __init__(self, prepare):
+    def __init__(self, prepare, processes: int = 1):
         prepare = self._prepare = _resolve(prepare)
-        self._pid = None
-        if hasattr(os, "fork") and not os.environ.get("MODALID_NO_HELPERS"):
-            down_r, down_w = os.pipe()
-            up_r, up_w = os.pipe()
-            parent = os.getpid()
-            try:
-                pid = os.fork()
-            except OSError:                # no process left: the calls run here
-                for fd in (down_r, down_w, up_r, up_w):
+        self.processes = max(1, int(processes))
+        self._pid, self._answered = None, False
+        if not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS"):
+            return
+        fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
+        parent = os.getpid()
+        try:
+            pid = os.fork()
+        except OSError:                    # no process left: the calls run here
+            for group in fds:
+                for fd in group:
                     os.close(fd)
-                return
-            if pid == 0:                   # the helper: never returns into the command
-                code = 0
-                try:
+            return
+        if pid == 0:                       # the helper: never returns into the command
+            code = 0
+            try:
+                for down_r, down_w, up_r, up_w in fds:
                     os.close(down_w)
                     os.close(up_r)
-                    die_with_parent(parent)
-                    _serve(prepare, down_r, up_w)
-                except BaseException:      # noqa: BLE001 - the command sees a missing answer
-                    code = 1
-                finally:
-                    os._exit(code)
+                die_with_parent(parent)
+                _serve(prepare, [(down_r, up_w) for down_r, _, _, up_w in fds])
+            except BaseException:          # noqa: BLE001 - the command sees a missing answer
+                code = 1
+            finally:
+                os._exit(code)
+        for down_r, _, _, up_w in fds:
             os.close(down_r)
             os.close(up_w)
-            self._pid, self._down, self._up = pid, down_w, up_r
+        self._pid = pid
+        self._down = [g[1] for g in fds]
+        self._up = [g[2] for g in fds]
 
     @property
     def forked(self) -> bool:
-        """True when a helper process runs the calls (False: they run in this process)."""
+        """True when helper processes run the calls (False: they run in this process)."""
         return self._pid is not None
 
-    def run(self, calls, while_waiting=None) -> list:
-        """The results of ``[fn(*args) for fn, args in calls]``, the calls run in parallel by the helper.
+    def run(self, calls, while_waiting=None, on_result=None) -> list:
+        """The results of ``[fn(*args) for fn, args in calls]``, at most :attr:`processes` calls, each run by a
+        helper process, all at once.
 
-        ``while_waiting()`` runs in this process meanwhile.  An exception of a call is raised here (the
-        first, in the order of ``calls``).  Returns the list of results and the value of ``while_waiting``
-        appended when given.
+        ``while_waiting()`` runs in this process meanwhile; ``on_result(k, result)`` as each result arrives
+        (in the order they finish).  An exception of a call is raised here.  Returns the list of results in
+        the order of ``calls``, and the value of ``while_waiting`` appended when given.
         """
         calls = [(fn, tuple(args)) for fn, args in calls]
-        if not self.forked:
+        if len(calls) > self.processes:
+            raise ValueError(f"{len(calls)} calls for {self.processes} helper process(es)")
+        if not self.forked:                # one after the other, here: while_waiting first, as it would start
+            extra = [while_waiting()] if while_waiting is not None else []
             self._prepare()
-            outcomes = [_outcome(fn, args) for fn, args in calls]
+            results = []
+            for k, (fn, args) in enumerate(calls):
+                results.append(fn(*args))
+                if on_result is not None:
+                    on_result(k, results[-1])
+            return results + extra
+        try:
+            message = pickle.dumps(calls, protocol=pickle.HIGHEST_PROTOCOL)   # once: the calls share their data
+            for fd in self._down:
+                _write(fd, message)
+        except OSError:
+            self.close()
+            raise WorkerError("a helper process of the command ended early") from None
+        try:
             extra = [while_waiting()] if while_waiting is not None else []
-        else:
-            try:
-                _send(self._down, calls)
-            except OSError:
-                raise WorkerError("the helper process of the plots ended early") from None
-            extra = [while_waiting()] if while_waiting is not None else []
-            try:
-                outcomes = _recv(self._up)
-            except EOFError:
-                raise WorkerError("the helper process of the plots ended before it answered") from None
-            finally:
-                self.close()
-        for o in outcomes:
-            if o[0] == "error":
-                if o[2] and hasattr(o[1], "add_note"):
-                    o[1].add_note("in a helper process:\n" + o[2])
-                raise o[1]
-        return [o[1] for o in outcomes] + extra
+            results = self._collect(len(calls), on_result)
+        except BaseException:
+            self.close()
+            raise
+        self._answered = True              # the helpers end by themselves now: close() waits for them
+        return results + extra
+
+    def _collect(self, n: int, on_result) -> list:
+        import select
+        results, waiting = [None] * n, dict(zip(self._up[:n], range(n)))
+        while waiting:
+            ready, _, _ = select.select(list(waiting), [], [])
+            for fd in ready:
+                k = waiting.pop(fd)
+                try:
+                    o = _recv(fd)
+                except EOFError:
+                    raise WorkerError("a helper process of the command ended before it answered") from None
+                if o[0] == "error":
+                    if o[2] and hasattr(o[1], "add_note"):
+                        o[1].add_note("in a helper process:\n" + o[2])
+                    raise o[1]
+                results[k] = o[1]
+                if on_result is not None:
+                    on_result(k, o[1])
+        return results
 
     def close(self) -> None:
-        """End the helper (if it still runs) and reap it."""
+        """End the helper and its clones, and reap it (which reaps them).
+
+        After :meth:`run` answered, the helpers are ending by themselves and this waits for them; before,
+        or after an error, the helper gets SIGTERM, kills and reaps its clones, and exits (SIGKILL if it
+        has not within :data:`END_TIMEOUT_S`).  When this returns no helper process is left.
+        """
         if self._pid is None:
             return
         pid, self._pid = self._pid, None
-        for fd in (self._down, self._up):
-            try:
+        for fd in self._down + self._up:
+            with contextlib.suppress(OSError):
                 os.close(fd)
-            except OSError:
-                pass
-        try:                               # its answer was read (or is not wanted): nothing is lost
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+        if not self._answered:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGTERM)
+        deadline = time.monotonic() + END_TIMEOUT_S
+        while time.monotonic() < deadline:
+            done, _ = os.waitpid(pid, os.WNOHANG)
+            if done:
+                return
+            time.sleep(0.002)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)           # its clones die with it (die_with_parent)
         os.waitpid(pid, 0)
 
     def __enter__(self):

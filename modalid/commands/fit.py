@@ -90,7 +90,7 @@ def run(args):
     import modalid.identify.runs  # noqa: F401  (first, so that the helper is forked with the fit's modules)
     import modalid.model.file  # noqa: F401
     from modalid.workers import Prepared
-    with Prepared("modalid.identify.fit_plots:prepare") as helper:     # imports matplotlib on the other core while the fit runs
+    with Prepared("modalid.identify.fit_plots:prepare", processes=2) as helper:     # imports matplotlib on the other core while the fit runs
         return _fit(args, helper)
 
 
@@ -151,9 +151,10 @@ def write_plots(ident, folder, model, output, helper) -> list:
     """The plots of ``--plots DIR`` and the model file, one output set (all or none): the figures and pages made
     by the ``helper`` (:class:`modalid.workers.Prepared`, two processes of about the same work) while this
     process writes the model (docs/identification_plots.rst).  Returns the paths of the plots."""
+    import contextlib
     import dataclasses
 
-    from modalid.identify.fit_plots import render_fit_plots, write_rendered
+    from modalid.identify.fit_plots import render_fit_plots, start_pages, write_rendered
     from modalid.identify.plots_html import plotly_available
     from modalid.model.file import write_model
     from modalid.outputs import OutputSet
@@ -162,9 +163,17 @@ def write_plots(ident, folder, model, output, helper) -> list:
         print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
               "(pip install 'modalid-impact[explore]'); the PNG plots are written")
     calls = [(("frf_fit.png", "auto_mac.png"), ()), (("stabilization.png", "mode_shapes.png"), pages)]
-    light = dataclasses.replace(ident, frf_set=dataclasses.replace(ident.frf_set, spectra=None))   # not drawn
-    with OutputSet() as outs:
-        *rendered, _ = helper.run([(render_fit_plots, (light, *c)) for c in calls],
-                                  while_waiting=lambda: write_model(outs.add(output), model))
-        written = [p for r in rendered for p in write_rendered(r, folder, outs)]
-    return written
+    light = dataclasses.replace(     # what no plot draws stays here: the per-hit spectra, every order's vectors
+        ident, frf_set=dataclasses.replace(ident.frf_set, spectra=None),
+        pole_set=dataclasses.replace(ident.pole_set, vectors=(None,) * len(ident.pole_set.vectors)))
+    written = {}
+    with OutputSet() as outs, contextlib.ExitStack() as stack:      # each group written as soon as it is drawn
+
+        def meanwhile():
+            write_model(outs.add(output), model)
+            started.update(start_pages(pages, folder, outs, stack))
+
+        started = {}
+        helper.run([(render_fit_plots, (light, *c)) for c in calls], while_waiting=meanwhile,
+                   on_result=lambda k, files: written.setdefault(k, write_rendered(files, folder, outs, started)))
+    return [p for k in sorted(written) for p in written[k]]

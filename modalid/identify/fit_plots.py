@@ -118,17 +118,36 @@ def render_fit_plots(ident, names=None, pages=()) -> list[tuple[str, bytes]]:
     return out
 
 
-def write_rendered(rendered, folder, outs) -> list[Path]:
-    """Write the (file name, bytes) of :func:`render_fit_plots` into ``folder`` via the OutputSet ``outs`` (a page
-    given as its two parts, :func:`modalid.identify.plots_html.page_parts`, gets plotly.js between them)."""
+def start_pages(names, folder, outs, stack) -> dict:
+    """Open the interactive pages ``names`` in ``folder`` via the OutputSet ``outs`` and write what precedes their
+    figure -- the head and plotly.js, 4.6 MB a page -- now (``modalid fit`` does while its helpers draw);
+    ``stack`` (an ExitStack) closes the files.  Returns {name: open file} for :func:`write_rendered`."""
+    from modalid.identify.plots_html import FIT_PAGE_NAMES, page_head, plotly_js
+    out = {}
+    for name in names:
+        fh = out[name] = stack.enter_context(open(outs.add(Path(folder) / name), "wb"))
+        fh.write(page_head(*FIT_PAGE_NAMES[name]))
+        fh.write(plotly_js())
+    return out
+
+
+def write_rendered(rendered, folder, outs, started=None) -> list[Path]:
+    """Write the (file name, bytes) of :func:`render_fit_plots` into ``folder`` via the OutputSet ``outs``.
+
+    A page comes as its two parts (:func:`modalid.identify.plots_html.page_parts`): its file gets plotly.js
+    between them, or, when :func:`start_pages` began it (``started``), the second part only.
+    """
+    from modalid.identify.plots_html import page_bytes
     written = []
     for name, data in rendered:
         path = Path(folder) / name
-        with open(outs.add(path), "wb") as fh:
-            if isinstance(data, tuple):
-                from modalid.identify.plots_html import page_bytes
-                data = page_bytes(data)
-            fh.write(data)
+        if started and name in started:
+            fh = started.pop(name)
+            fh.write(data[1])
+            fh.close()
+        else:
+            with open(outs.add(path), "wb") as fh:
+                fh.write(page_bytes(data) if isinstance(data, tuple) else data)
         written.append(path)
     return written
 

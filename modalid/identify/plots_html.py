@@ -190,12 +190,16 @@ def page_parts(figure: dict, div_id: str, title: str = "") -> tuple[bytes, bytes
     height = figure.get("layout", {}).get("height")
     style = f"height:{height}px; width:100%;" if height else "height:100vh; width:100%;"
     config = {"displaylogo": False, "responsive": True}
-    head = (f'<!doctype html>\n<html>\n<head>\n<meta charset="utf-8" />\n<title>{title or div_id}</title>\n'
-            "<script>window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n<script>")
     tail = (f'</script>\n</head>\n<body>\n<div id="{div_id}" class="plotly-graph-div" style="{style}"></div>\n'
             f'<script>Plotly.newPlot("{div_id}", {js(figure.get("data", []))}, {js(figure.get("layout", {}))}, '
             f"{js(config)});</script>\n</body>\n</html>\n")
-    return head.encode(), tail.encode()
+    return page_head(div_id, title), tail.encode()
+
+
+def page_head(div_id: str, title: str = "") -> bytes:
+    """The part of a page of :func:`page_parts` before plotly.js (it depends on the page's names only)."""
+    return (f'<!doctype html>\n<html>\n<head>\n<meta charset="utf-8" />\n<title>{title or div_id}</title>\n'
+            "<script>window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n<script>").encode()
 
 
 def page_bytes(parts: tuple[bytes, bytes]) -> bytes:
@@ -249,14 +253,19 @@ def frf_fit_page(ident) -> dict:
     return {"data": data, "layout": layout}
 
 
+#: the interactive pages of ``modalid fit --plots DIR``: (div id, title) of each
+FIT_PAGE_NAMES = {"stabilisation.html": ("stabilisation", "stabilisation diagram"),
+                  "frf_fit.html": ("frf_fit", "FRF fits")}
+
+
 def frf_fit_html(ident) -> tuple[bytes, bytes]:
     """``frf_fit.html`` (:func:`page_parts`): every FRF fit, magnitude and phase (:func:`frf_fit_page`)."""
-    return page_parts(frf_fit_page(ident), "frf_fit", "FRF fits")
+    return page_parts(frf_fit_page(ident), *FIT_PAGE_NAMES["frf_fit.html"])
 
 
 def stabilisation_html(ident) -> tuple[bytes, bytes]:
     """``stabilisation.html`` (:func:`page_parts`): the interactive stabilisation diagram."""
-    return page_parts(stabilisation_figure(ident), "stabilisation", "stabilisation diagram")
+    return page_parts(stabilisation_figure(ident), *FIT_PAGE_NAMES["stabilisation.html"])
 
 
 #: the interactive pages of ``modalid fit --plots DIR`` and the function making each (ident -> page parts)

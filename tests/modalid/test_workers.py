@@ -40,21 +40,23 @@ def _children():
 @fork_only
 def test_calls_run_in_parallel_processes_in_order_and_none_is_left():
     before = {c.pid for c in _children()}
-    with Prepared(lambda: None) as helper:
+    seen = []
+    with Prepared(lambda: None, processes=4) as helper:
         assert helper.forked
         out = helper.run([(pow, (2, 10)), (_pid_and_parent, (0,)), (_pid_and_parent, (1,)), (divmod, (7, 2))],
-                         while_waiting=os.getpid)
+                         while_waiting=os.getpid, on_result=lambda k, r: seen.append(k))
     assert out[0] == 1024 and out[3] == (3, 1) and out[4] == os.getpid()        # while_waiting: this process
     (p1, pp1), (p2, pp2) = out[1], out[2]
     assert len({os.getpid(), p1, p2}) == 3                 # each call in its own process
     assert pp1 != os.getpid() and pp2 != os.getpid()       # forks of the helper, not of the command
+    assert sorted(seen) == [0, 1, 2, 3]                    # every result handed over as it came
     assert {c.pid for c in _children()} == before          # every helper reaped
 
 
 def test_without_fork_the_calls_run_here_with_the_same_results(monkeypatch):
     monkeypatch.setenv("MODALID_NO_HELPERS", "1")
     calls = [(pow, (3, 4)), (divmod, (9, 4))]
-    with Prepared(lambda: None) as helper:
+    with Prepared(lambda: None, processes=2) as helper:
         assert not helper.forked
         assert helper.run(calls, while_waiting=lambda: "here") == [81, (2, 1), "here"]
 
@@ -62,7 +64,7 @@ def test_without_fork_the_calls_run_here_with_the_same_results(monkeypatch):
 @pytest.mark.parametrize("helpers", ["1", ""])
 def test_an_error_of_a_call_or_of_prepare_is_raised_in_the_command(monkeypatch, helpers):
     monkeypatch.setenv("MODALID_NO_HELPERS", helpers)
-    with Prepared(lambda: None) as helper:
+    with Prepared(lambda: None, processes=2) as helper:
         with pytest.raises(InputError, match="cannot be read") as info:
             helper.run([(pow, (2, 2)), (_refuse, ("row 3",))])
     assert info.value.place == "row 3"
@@ -117,7 +119,7 @@ SLEEPERS = """
     import time
     {patch}
     from modalid.workers import Prepared
-    with Prepared(lambda: None) as helper:
+    with Prepared(lambda: None, processes=2) as helper:
         helper.run([(time.sleep, (60,)), (time.sleep, (60,))])
 """
 
@@ -152,6 +154,12 @@ def test_killing_fit_plots_during_the_fit_leaves_no_helper_and_no_file(tmp_path,
     assert not out.exists() or not any(out.rglob("*"))            # no plot, no model, no temporary file
     leftovers = [p for p in tmp_path.rglob(".*")]
     assert leftovers == []
+
+
+def test_more_calls_than_processes_is_refused():
+    with Prepared(lambda: None) as helper:
+        with pytest.raises(ValueError, match="2 calls for 1"):
+            helper.run([(pow, (2, 2)), (pow, (2, 3))])
 
 
 def test_a_dead_helper_is_an_error_not_a_hang(monkeypatch):
