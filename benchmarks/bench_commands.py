@@ -1,6 +1,6 @@
 """Benchmark: the everyday commands as whole processes, each against a baseline timed in the same run.
 
-    .venv/bin/python benchmarks/bench_commands.py [--repeat 3] [--demo] [--only NAME ...]
+    .venv/bin/python benchmarks/bench_commands.py [--repeat 5] [--demo] [--only NAME ...]
 
 The everyday commands' figures (README, Speed), default settings, medians of ``--repeat`` runs (the command and its
 baseline in turn, A B A B ..., so that a machine whose speed drifts drifts for both):
@@ -14,6 +14,7 @@ figure                             baseline (timed in the same run)             
 1 mm grid to CSV                   ``numpy.savetxt`` of a table of the same shape, ``%.9g``    1.0 s
 ``modalid fit --plots DIR``        the same fit without ``--plots``                            1.5 x
 ``modalid stringbed`` (IS-10)      ``python -c "import scipy.optimize"``                       1 s
+``modalid stringbed --plots``      the same fit without ``--plots``
 ``modalid campaign`` (IS-10)       ``python -c "import scipy.optimize"``
 ``make demo`` (``--demo``)         ``python -c "import numpy, scipy, matplotlib.pyplot"``      10 s
 =================================  ==========================================================  ======
@@ -96,6 +97,11 @@ def figures(tmp: Path, files: dict, demo: bool) -> list[tuple]:
         ("modalid stringbed (IS-10)", [_tool("modalid"), "stringbed", str(IS10 / "cor_tests.csv"), "--static",
                                        str(IS10 / "static_tests.csv"), "-o", str(tmp / "sb.h5")],
          [PY, "-c", "import scipy.optimize"], "1 s"),
+        ("modalid stringbed --plots", [_tool("modalid"), "stringbed", str(IS10 / "cor_tests.csv"), "--static",
+                                       str(IS10 / "static_tests.csv"), "--plots", str(tmp / "SP"),
+                                       "-o", str(tmp / "sb2.h5")],
+         [_tool("modalid"), "stringbed", str(IS10 / "cor_tests.csv"), "--static", str(IS10 / "static_tests.csv"),
+          "-o", str(tmp / "sb3.h5")], ""),
         ("modalid campaign (IS-10)", [_tool("modalid"), "campaign", str(IS10), "-o", str(tmp / "camp.h5")],
          [PY, "-c", "import scipy.optimize"], ""),
     ]
@@ -114,7 +120,7 @@ def _grid_csv(tmp: Path, model: str) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--demo", action="store_true", help="also time `make demo`'s script (about 10-60 s a run)")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="figures whose name contains one of these words")
     args = ap.parse_args(argv)

@@ -50,6 +50,16 @@ def _refuse_default_mix(args):
 
 
 def run(args):
+    if not args.plots or args.default:
+        return _run(args, None)
+    import modalid.stringbed.fit  # noqa: F401  (first, so that the helper is forked with the fit's modules)
+    import modalid.model.file  # noqa: F401
+    from modalid.workers import Prepared
+    with Prepared("modalid.stringbed.plots_helper:prepare", processes=2) as helper:   # matplotlib loads beside the fit
+        return _run(args, helper)
+
+
+def _run(args, helper):
     from modalid import __version__
     from modalid.data import Ball, Provenance, RacketModel
     from modalid.errors import InputError, ToolkitError
@@ -107,10 +117,11 @@ def run(args):
                               provenance=dataclasses.replace(model.provenance, settings=prov))
     plots = []
     with OutputSet() as outs:
-        write_model(outs.add(args.output), model)
-        if args.plots:
+        if args.plots:                   # drawn by the helper while the model is written (one output set)
             from modalid.stringbed.plots import save_plots
-            plots = save_plots(fit, args.plots, outs)
+            plots = save_plots(fit, args.plots, outs, helper, lambda: write_model(outs.add(args.output), model))
+        else:
+            write_model(outs.add(args.output), model)
     print(fit.summary())
     if boot is not None:
         from modalid.stringbed.bootstrap import format_stringbed_replicas

@@ -180,17 +180,8 @@ def plot_timedomain_law(fit, axes=None):
     return axes
 
 
-def save_plots(fit, folder, outputs) -> list[Path]:
-    """Write the string-bed plots as PNGs into ``folder`` through ``outputs`` (an OutputSet).
-
-    Files: ``stringbed_e_bg.png``, ``stringbed_force_stiffness.png`` (when contact
-    times or static points gave a law), ``stringbed_static.png`` (with static
-    tests) and ``stringbed_timedomain_law.png`` (the time domain's law integrated
-    against the tests, :func:`plot_timedomain_law`).
-    """
-    import matplotlib.pyplot as plt
-    folder = Path(folder)
-    # (file, plot function, subplots, figure size): one axes each, the time domain's law two
+def plot_files(fit) -> list[tuple]:
+    """(file name, draw(axes), subplots, figure size [in]) of every plot of ``fit``, in order (:func:`save_plots`)."""
     todo = [("stringbed_e_bg.png", lambda ax: plot_e_bg(fit, ax=ax), 1, (6.4, 4.4)),
             ("stringbed_force_stiffness.png", lambda ax: plot_force_stiffness(fit, ax=ax), 1, (6.4, 4.4))]
     if fit.static is not None:
@@ -198,14 +189,57 @@ def save_plots(fit, folder, outputs) -> list[Path]:
     if getattr(fit, "timedomain_fit", None) is not None:
         todo.append(("stringbed_timedomain_law.png", lambda axes: plot_timedomain_law(fit, axes=axes), 2,
                      (10.0, 4.2)))
+    return todo
+
+
+def render_plots(fit, names=None) -> list[tuple[str, bytes]]:
+    """The PNG files ``names`` (default: every one of :func:`plot_files`) as (file name, bytes), drawn outside
+    pyplot (no window whatever the backend)."""
+    import io
+
+    from matplotlib.figure import Figure
+    out = []
+    for name, draw, ncols, size in plot_files(fit):
+        if names is not None and name not in names:
+            continue
+        fig = Figure(figsize=size)
+        axes = fig.subplots(1, ncols)
+        draw(axes)
+        fig.tight_layout()
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110, pil_kwargs=FAST_PNG)
+        out.append((name, buf.getvalue()))
+    return out
+
+
+def write_rendered(rendered, folder, outputs) -> list[Path]:
+    """Write the (file name, bytes) of :func:`render_plots` into ``folder`` through ``outputs`` (an OutputSet)."""
     written = []
-    for name, draw, ncols, size in todo:
-        fig, axes = plt.subplots(1, ncols, figsize=size)
-        try:
-            draw(axes)
-            fig.tight_layout()
-            fig.savefig(outputs.add(folder / name), format="png", dpi=110, pil_kwargs=FAST_PNG)
-        finally:
-            plt.close(fig)
-        written.append(folder / name)
+    for name, data in rendered:
+        with open(outputs.add(Path(folder) / name), "wb") as fh:
+            fh.write(data)
+        written.append(Path(folder) / name)
     return written
+
+
+def save_plots(fit, folder, outputs, helper=None, while_waiting=None) -> list[Path]:
+    """Write the string-bed plots as PNGs into ``folder`` through ``outputs`` (an OutputSet).
+
+    Files: ``stringbed_e_bg.png``, ``stringbed_force_stiffness.png`` (when contact
+    times or static points gave a law), ``stringbed_static.png`` (with static
+    tests) and ``stringbed_timedomain_law.png`` (the time domain's law integrated
+    against the tests, :func:`plot_timedomain_law`).  ``helper``: a
+    :class:`modalid.workers.Prepared` of two processes
+    (:func:`modalid.stringbed.plots_helper.prepare`) that draws
+    them, half each, while this process runs ``while_waiting()``.
+    """
+    names = [f[0] for f in plot_files(fit)]
+    if helper is None:
+        if while_waiting is not None:
+            while_waiting()
+        return write_rendered(render_plots(fit, names), folder, outputs)
+    written = {}
+    helper.run([(render_plots, (fit, names[0::2])), (render_plots, (fit, names[1::2]))],
+               while_waiting=while_waiting,
+               on_result=lambda k, files: written.setdefault(k, write_rendered(files, folder, outputs)))
+    return sorted((p for w in written.values() for p in w), key=lambda p: names.index(p.name))

@@ -169,3 +169,53 @@ def test_a_dead_helper_is_an_error_not_a_hang(monkeypatch):
         os.kill(helper._pid, signal.SIGKILL)
         with pytest.raises(WorkerError, match="helper process"):
             helper.run([(pow, (2, 2))])
+
+
+def _images(folder):
+    """{file name: pixels (PNG) or text (HTML)} of a plot folder."""
+    import numpy as np
+    from PIL import Image
+    out = {}
+    for p in sorted(Path(folder).iterdir()):
+        out[p.name] = np.asarray(Image.open(p)) if p.suffix == ".png" else p.read_text(encoding="utf-8")
+    return out
+
+
+def _same_plots(a, b):
+    import numpy as np
+    ia, ib = _images(a), _images(b)
+    assert sorted(ia) == sorted(ib)
+    for name in ia:                    # the same drawing code on the same data: the same pixels, the same pages
+        if name.endswith(".png"):
+            assert ia[name].shape == ib[name].shape and np.array_equal(ia[name], ib[name]), name
+        else:
+            assert ia[name] == ib[name], name
+
+
+@fork_only
+def test_fit_plots_drawn_by_the_helpers_are_those_drawn_in_the_command(tmp_path, monkeypatch, capsys):
+    from modalid.cli import main
+    from modalid.io.frf_set import write_frf_set
+    from tests.modalid.identify.test_pipeline import racket_truth
+    frf = write_frf_set(tmp_path / "frf.h5", racket_truth()[0])
+    argv = ["fit", str(frf), "--band-hz", "60", "1000", "--max-order", "30"]
+    assert main(argv + ["--plots", str(tmp_path / "a"), "-o", str(tmp_path / "a.h5")]) == 0
+    monkeypatch.setenv("MODALID_NO_HELPERS", "1")
+    assert main(argv + ["--plots", str(tmp_path / "b"), "-o", str(tmp_path / "b.h5")]) == 0
+    capsys.readouterr()
+    _same_plots(tmp_path / "a", tmp_path / "b")
+    assert {p.name for p in (tmp_path / "a").iterdir()} >= {"frf_fit.png", "mode_shapes.png", "stabilization.png",
+                                                            "auto_mac.png"}
+
+
+@fork_only
+def test_stringbed_plots_drawn_by_the_helpers_are_those_drawn_in_the_command(tmp_path, monkeypatch, capsys):
+    from modalid.cli import main
+    data = Path(__file__).resolve().parents[2] / "sample_data" / "is10"
+    argv = ["stringbed", str(data / "cor_tests.csv"), "--static", str(data / "static_tests.csv")]
+    assert main(argv + ["--plots", str(tmp_path / "a"), "-o", str(tmp_path / "a.h5")]) == 0
+    monkeypatch.setenv("MODALID_NO_HELPERS", "1")
+    assert main(argv + ["--plots", str(tmp_path / "b"), "-o", str(tmp_path / "b.h5")]) == 0
+    capsys.readouterr()
+    _same_plots(tmp_path / "a", tmp_path / "b")
+    assert len(list((tmp_path / "a").iterdir())) == 4
