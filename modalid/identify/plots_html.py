@@ -108,7 +108,7 @@ def pole_explanations(ident) -> tuple:
 def stabilisation_figure(ident) -> dict:
     """The plotly figure of the interactive stabilisation diagram, as the dict plotly.js draws (``data``,
     ``layout``): built without plotly's Python classes, whose checks of every property cost more than the
-    fit's plots (:func:`write_page`)."""
+    fit's plots (:func:`page_parts`)."""
     d = ident.diagram
     orders = np.asarray(d.orders, dtype=float)[d.order_index]
     vec = np.asarray(d.vectors)
