@@ -119,8 +119,6 @@ def _serve_one(prepared, k: int, down: int, up: int) -> None:
 
 def _serve(prepare, pipes) -> None:
     """The helper's life: prepare, fork one prepared clone a pipe pair beyond the first, each serving its own."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C and ends its helpers
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     # a short life: no cyclic garbage collection, whose passes over every object of the command's heap would
     # copy each of its pages (copy-on-write) and cost more than the little memory it would free
     gc.disable()
@@ -185,13 +183,18 @@ class Prepared:
         prepare = self._prepare = _resolve(prepare)
         self.processes = max(1, int(processes))
         self._pid, self._answered = None, False
-        if not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS"):
+        if (not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS")
+                or threading.current_thread() is not threading.main_thread()):
             return
         fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
         parent = os.getpid()
+        # Ctrl-C and SIGTERM held across the fork: a handler of the command's run in the new process before it
+        # is a helper would carry it back into the command (a second command, or a second test session)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
         try:
             pid = os.fork()
         except OSError:                    # no process left: the calls run here
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
             for group in fds:
                 for fd in group:
                     os.close(fd)
@@ -199,6 +202,9 @@ class Prepared:
         if pid == 0:                       # the helper: never returns into the command
             code = 0
             try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C, ends its helpers
+                signal.signal(signal.SIGTERM, signal.SIG_DFL)
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
                 for down_r, down_w, up_r, up_w in fds:
                     os.close(down_w)
                     os.close(up_r)
@@ -208,6 +214,7 @@ class Prepared:
                 code = 1
             finally:
                 os._exit(code)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
         for down_r, _, _, up_w in fds:
             os.close(down_r)
             os.close(up_w)

@@ -2,6 +2,7 @@
 raised in the command, and no process or temporary file left behind, even when the command is killed."""
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -219,3 +220,44 @@ def test_stringbed_plots_drawn_by_the_helpers_are_those_drawn_in_the_command(tmp
     capsys.readouterr()
     _same_plots(tmp_path / "a", tmp_path / "b")
     assert len(list((tmp_path / "a").iterdir())) == 4
+
+
+@fork_only
+def test_a_helper_ended_as_it_starts_never_runs_on_as_the_command(tmp_path):
+    """SIGTERM right after the fork (a command refused at once): the helper dies, it never returns into the
+    command's code (which would run the rest of the command, or of a test session, a second time)."""
+    script = tmp_path / "parent.py"
+    script.write_text(textwrap.dedent("""
+        import signal, sys, time
+        from modalid.workers import Prepared
+
+        class Terminated(Exception):
+            pass
+
+        def handler(signum, frame):          # as modalid.cliutil's: SIGTERM becomes an exception
+            raise Terminated
+
+        signal.signal(signal.SIGTERM, handler)
+
+        def command():                       # as modalid.cliutil.run_cli: a Terminated is a clean exit
+            try:
+                with Prepared(lambda: time.sleep(1), processes=2):
+                    pass                     # closed at once: SIGTERM to a helper just forked
+            except Terminated:
+                return 143
+            return 0
+
+        for _ in range(200):
+            command()
+        print("the command went on", flush=True)
+    """))
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=tmp_path, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=120)
+    finally:                                 # a helper that came back as the command would still run: end all
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == 0, err
+    assert out.count("the command went on") == 1          # once: no helper came back as the command
