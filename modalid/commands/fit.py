@@ -83,10 +83,10 @@ def load_runs(paths, points=None, flip_response_sign=False) -> list:
 
 
 def run(args):
-    from modalid.identify.threads import limit_at_start
-    limit_at_start(FitSettings.from_args(args).blas_threads)     # before numpy loads (modalid.identify.threads)
     if not args.plots:
         return _fit(args, None)
+    from modalid.identify.threads import limit_at_start
+    limit_at_start(FitSettings.from_args(args).blas_threads)     # the helper's core kept free (before numpy loads)
     import modalid.identify.runs  # noqa: F401  (first, so that the helper is forked with the fit's modules)
     import modalid.model.file  # noqa: F401
     from modalid.workers import Prepared

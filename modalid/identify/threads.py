@@ -40,8 +40,9 @@ def limit_at_start(n: int | None) -> bool:
 
     Sets :data:`START_VARIABLES` (one the user set is kept).  A BLAS that starts with its threads
     keeps them spinning on the other core while scipy loads (0.15-0.2 s of CPU measured on a 2-core
-    machine): ``modalid fit`` runs on ``n`` threads anyway, and ``--plots`` prepares its figures
-    on that core meanwhile.  Returns False (and changes nothing) when numpy is loaded already.
+    machine): ``modalid fit --plots`` calls it, since its fit runs on ``n`` threads anyway and its
+    helper prepares the figures on that core meanwhile.  Returns False (and changes nothing) when
+    numpy is loaded already.
     """
     import os
     import sys

@@ -261,3 +261,16 @@ def test_a_helper_ended_as_it_starts_never_runs_on_as_the_command(tmp_path):
         proc.wait()
     assert proc.returncode == 0, err
     assert out.count("the command went on") == 1          # once: no helper came back as the command
+
+
+def test_the_blas_threads_are_limited_only_before_numpy_loads_and_a_users_choice_is_kept(tmp_path):
+    from modalid.identify.threads import START_VARIABLES, limit_at_start
+    assert limit_at_start(1) is False                      # numpy is loaded in this process: nothing changes
+    code = ("import os, sys; from modalid.identify.threads import limit_at_start, START_VARIABLES; "
+            "print(limit_at_start(1), 'numpy' in sys.modules, [os.environ.get(v) for v in START_VARIABLES])")
+    env = {k: v for k, v in os.environ.items() if k not in START_VARIABLES}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert r.stdout.split(None, 2)[:2] == ["True", "False"] and r.stdout.count("'1'") == len(START_VARIABLES)
+    env["OPENBLAS_NUM_THREADS"] = "2"                      # the user's setting stays
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert "'2'" in r.stdout
