@@ -71,3 +71,42 @@ def test_the_page_holds_every_pole_of_the_diagram(ident, tmp_path):
     assert "mode 1:" in out["selectedHover"] and f"{ident.natural_frequency_hz[0]:.3f} Hz" in out["selectedHover"]
     assert "Hz, damping" in out["poleHover"] and "MPC" in out["poleHover"] and "cluster" in out["poleHover"]
     assert out["frf"] == [ident.residue_fit.frequency_hz.size]
+
+
+FRF_JS = """
+const gd = document.getElementById("frf_fit");
+const traces = () => gd.data.filter(t => t.meta && t.meta.pair !== undefined);   // every trace, shown or not
+const shown = () => traces().filter(t => t.visible === true).map(t => [t.meta.pair, t.meta.role, t.meta.part]);
+out.n = traces().length;
+out.first = shown();
+out.data = traces().map(t => [t.meta.pair, t.meta.role, t.meta.part, Array.from(t.x), Array.from(t.y)]);
+out.buttons = gd.layout.updatemenus[0].buttons.map(b => b.label);
+const b = gd.layout.updatemenus[0].buttons[3];                 // the menu's fourth FRF, as a click would
+await Plotly.update(gd, b.args[0], b.args[1]);
+out.fourth = shown();
+out.title = gd.layout.title.text;
+"""
+
+
+def test_the_frf_page_holds_every_frf_and_its_synthesis_and_the_menu_shows_each(ident, tmp_path):
+    from modalid.identify.plots import frf_fit_pairs
+    from modalid.identify.plots_html import write_frf_fit_html
+    page = tmp_path / "frf_fit.html"
+    write_frf_fit_html(ident, page)
+    out = run_page(page, FRF_JS, tmp_path / "browser")
+    assert "exception" not in out, out.get("exception")
+    assert out["errors"] == []
+    pairs = frf_fit_pairs(ident.frf_set)
+    rf, s = ident.residue_fit, ident.frf_set
+    mask = np.isin(s.frequency_hz, rf.frequency_hz)
+    assert out["n"] == 4 * len(pairs) and len(out["buttons"]) == len(pairs)     # every FRF, 4 traces each
+    for k, role, part, x, y in out["data"]:
+        o, i = pairs[k]
+        h = s.frf[mask, o, i] if role == "measured" else rf.synthesized[:, o, i]
+        want = np.abs(h) if part == "magnitude" else np.degrees(np.angle(h))
+        np.testing.assert_allclose(x, rf.frequency_hz, rtol=1e-12)
+        np.testing.assert_allclose(y, want, rtol=1e-9, atol=1e-9 if part == "phase" else 0)
+    assert sorted(out["first"]) == sorted([[0, r, p] for r in ("measured", "synthesised")
+                                           for p in ("magnitude", "phase")])       # the driving point first
+    assert {t[0] for t in out["fourth"]} == {3} and len(out["fourth"]) == 4
+    assert out["title"].startswith("FRF fit: out ") and out["buttons"][3] in out["title"]
