@@ -83,6 +83,18 @@ def load_runs(paths, points=None, flip_response_sign=False) -> list:
 
 
 def run(args):
+    if not args.plots:
+        return _fit(args, None)
+    from modalid.identify.threads import limit_at_start
+    limit_at_start(FitSettings.from_args(args).blas_threads)     # the helper's core kept free (before numpy loads)
+    import modalid.identify.runs  # noqa: F401  (first, so that the helper is forked with the fit's modules)
+    import modalid.model.file  # noqa: F401
+    from modalid.workers import Prepared
+    with Prepared("modalid.identify.fit_plots:prepare", processes=2) as helper:     # imports matplotlib on the other core while the fit runs
+        return _fit(args, helper)
+
+
+def _fit(args, helper):
     import numpy as np
 
     from modalid.data import Provenance, RacketModel, Source
@@ -122,19 +134,7 @@ def run(args):
                                                            "fit_error_max": float(np.nanmax(ident.fit_error))}),
                         modal_replicas=None if boot is None else boot.replicas)
     if args.plots:
-        from modalid.outputs import OutputSet
-        from modalid.identify.plots import save_fit_plots
-        from modalid.identify.plots_html import plotly_available, write_stabilisation_html
-        with OutputSet() as outs:
-            written = save_fit_plots(ident, args.plots, outs)
-            if plotly_available():        # the interactive diagram: with the explore extra
-                page = Path(args.plots) / "stabilisation.html"
-                write_stabilisation_html(ident, outs.add(page))
-                written.append(page)
-            else:
-                print("note: stabilisation.html not written: it needs the plotly package "
-                      "(pip install 'modalid-impact[explore]'); the PNG plots are written")
-            write_model(outs.add(args.output), model)     # one set with the plots: all or none
+        written = write_plots(ident, args.plots, model, args.output, helper)
     else:
         written = []
         write_model(args.output, model)
@@ -145,3 +145,35 @@ def run(args):
     print(f"wrote {args.output}: /modal with {ident.n_modes} modes"
           + (f" and /modal/replicas ({boot.replicas.n_replicas})" if boot is not None else "")
           + (f"; plots: {', '.join(str(p) for p in written)}" if written else ""))
+
+
+def write_plots(ident, folder, model, output, helper) -> list:
+    """The plots of ``--plots DIR`` and the model file, one output set (all or none): the figures and pages made
+    by the ``helper`` (:class:`modalid.workers.Prepared`, two processes of about the same work) while this
+    process writes the model (docs/identification_plots.rst).  Returns the paths of the plots."""
+    import contextlib
+    import dataclasses
+
+    from modalid.identify.fit_plots import render_fit_plots, start_pages, write_rendered
+    from modalid.identify.plots_html import plotly_available
+    from modalid.model.file import write_model
+    from modalid.outputs import OutputSet
+    pages = ("stabilisation.html", "frf_fit.html") if plotly_available() else ()
+    if not pages:                          # the interactive pages: with the explore extra
+        print("note: stabilisation.html and frf_fit.html not written: they need the plotly package "
+              "(pip install 'modalid-impact[explore]'); the PNG plots are written")
+    calls = [(("frf_fit.png", "auto_mac.png"), ()), (("stabilization.png", "mode_shapes.png"), pages)]
+    light = dataclasses.replace(     # what no plot draws stays here: the per-hit spectra, every order's vectors
+        ident, frf_set=dataclasses.replace(ident.frf_set, spectra=None),
+        pole_set=dataclasses.replace(ident.pole_set, vectors=(None,) * len(ident.pole_set.vectors)))
+    written = {}
+    with OutputSet() as outs, contextlib.ExitStack() as stack:      # each group written as soon as it is drawn
+
+        def meanwhile():
+            write_model(outs.add(output), model)
+            started.update(start_pages(pages, folder, outs, stack))
+
+        started = {}
+        helper.run([(render_fit_plots, (light, *c)) for c in calls], while_waiting=meanwhile,
+                   on_result=lambda k, files: written.setdefault(k, write_rendered(files, folder, outs, started)))
+    return [p for k in sorted(written) for p in written[k]]

@@ -1,21 +1,15 @@
 """Plots of a modal fit (adapters over :class:`modalid.identify.pipeline.Identification`).
 
 Every function draws on ``ax`` (a new figure when None) and returns the axes;
-:func:`save_fit_plots` writes the set of ``modalid fit --plots DIR``.
+:mod:`modalid.identify.fit_plots` makes the pages of ``modalid fit --plots DIR`` of them.
 Frequencies in Hz, shapes in 1/sqrt(kg) (or unscaled), display units only.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from modalid.data import FRF_UNITS
-from modalid.outputs import FAST_PNG
 from modalid.identify.metrics import auto_mac
-
-#: FRFs drawn on one page of ``frf_fit*.png`` (each with magnitude and phase)
-FRF_FIT_PER_PAGE = 12
 
 STATUS_STYLE = {"o": ("o", "0.75", "new"), "f": ("x", "tab:orange", "frequency"),
                 "d": ("+", "tab:blue", "frequency + damping"), "v": ("^", "tab:purple", "frequency + vector"),
@@ -40,8 +34,7 @@ def plot_stabilization(ident, ax=None):
             ax.scatter(d.frequency_hz[m], orders[d.order_index[m]], marker=marker, s=12 if code != "s" else 14,
                        facecolors="none" if marker in "os^" else color, edgecolors=color if marker in "os^" else None,
                        linewidths=0.8, label=label)
-    for k, f in enumerate(ident.natural_frequency_hz):
-        ax.axvline(f, color="k", lw=0.6, ls=":")
+    ax.vlines(ident.natural_frequency_hz, 0, 1, transform=ax.get_xaxis_transform(), color="k", lw=0.6, ls=":")
     sel = d.order_index[ident.selection.index]
     ax.scatter(d.frequency_hz[ident.selection.index], orders[sel], marker="*", s=90, c="red", label="selected",
                zorder=5)
@@ -52,6 +45,7 @@ def plot_stabilization(ident, ax=None):
     f = ident.residue_fit.frequency_hz
     s = np.abs(ident.frf_set.frf[np.isin(ident.frf_set.frequency_hz, f)]).sum(axis=(1, 2))
     ax2.semilogy(f, s, color="0.3", lw=0.8, label="sum of |H| over all FRFs")
+    _plain_log_axis(ax2)
     kind = ident.frf_set.frf_kind
     ax2.set_ylabel(f"sum of |H| [{FRF_UNITS[kind]}] ({kind})")
     # the legend sits above the axes, outside the data (one row)
@@ -68,6 +62,14 @@ def _plain_log_axis(ax):
     from matplotlib.ticker import FuncFormatter, NullLocator
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.0e}"))
     ax.yaxis.set_minor_locator(NullLocator())
+
+
+def _few_ticks(ax, n=4):
+    """At most ``n`` + 1 ticks a side (matplotlib makes every tick an object of five artists: a page of panels
+    spends most of its drawing time on them)."""
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(n))
+    ax.yaxis.set_major_locator(MaxNLocator(n))
 
 
 def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, ylabel=True):
@@ -106,8 +108,13 @@ def plot_frf_fit(ident, output=0, input=0, ax=None, phase_ax=None, legend=True, 
     return ax
 
 
+#: auto-MAC values written in their cells beyond 8 modes: the off-diagonal ones from this value up
+WRITTEN_MAC = 0.05
+
+
 def plot_auto_mac(ident, ax=None):
-    """Auto-MAC of the identified shapes."""
+    """Auto-MAC of the identified shapes: colour 0-1 and the value in each cell (beyond 8 modes in the
+    off-diagonal cells of at least :data:`WRITTEN_MAC` only, and a colour bar)."""
     ax = _ax(ax)
     m = auto_mac(ident.real_modes.shape)
     im = ax.imshow(m, vmin=0, vmax=1, cmap="viridis", origin="lower")
@@ -115,15 +122,22 @@ def plot_auto_mac(ident, ax=None):
     labels = [f"{k + 1}: {f:.0f}" for k, f in enumerate(ident.natural_frequency_hz)]
     ax.set_xticks(range(n), labels, rotation=0 if n <= 8 else 90, fontsize=7)
     ax.set_yticks(range(n), labels, fontsize=7)
-    for i in range(n):
-        for j in range(n):
-            ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", fontsize=6,
-                    color="w" if m[i, j] < 0.5 else "k")
-    ax.figure.colorbar(im, ax=ax, label="MAC")
+    # every value up to 8 modes; beyond, the off-diagonal values of at least WRITTEN_MAC only (a text is an
+    # artist of its own: 144 of them for 12 modes would cost more than the figure)
+    for i, j in zip(*np.nonzero((np.ones_like(m, bool) if n <= 8 else (m >= WRITTEN_MAC) & ~np.eye(n, dtype=bool)))):
+        ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", fontsize=6, color="w" if m[i, j] < 0.5 else "k")
+    if n > 8:                  # the colours' scale where not every value is written
+        ax.figure.colorbar(im, ax=ax, label="MAC")
     ax.set_xlabel("mode: natural frequency [Hz]")
     ax.set_ylabel("mode: natural frequency [Hz]")
     ax.set_title("auto-MAC of the identified shapes")
     return ax
+
+
+def is_planar(xy) -> bool:
+    """Whether the points (n, 2) [m] span an area (a racket's face) rather than a line (a beam)."""
+    span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
+    return len(xy) >= 3 and span[1] > 1e-9 * max(span[0], 1e-12) and span[0] > 1e-9 * max(span[1], 1e-12)
 
 
 def face_outline(xy, face):
@@ -157,27 +171,33 @@ def face_triangulation(xy, face):
     return tri
 
 
-def plot_mode_shape(ident, k, ax=None, colorbar=True):
+def plot_mode_shape(ident, k, ax=None, colorbar=True, normalised=False):
     """Mode k on the racket outline (points in the plane) or along a line (beam).
 
     In the plane: the shape is filled in colour over the face points only (inside the
     head ellipse, :func:`face_triangulation`), every point is a marker in the colour of
     its value, the frame points are joined along the handle, and the colour scale is
-    symmetric about 0 with a colour bar as tall as the panel.
+    symmetric about 0 with a colour bar as tall as the panel.  ``normalised``: the shape
+    divided by its largest |phi|, which the title gives in its unit (the colours span
+    -1..1 for every mode: the page of all modes draws one colour bar for them).
     """
     mm = ident.modal_model()
     ax = _ax(ax)
     xy = mm.point_xy_m
     phi = mm.mode_shape[:, k]
     unit = "1/sqrt(kg)" if mm.mass_normalised else "unscaled"
-    span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
-    if len(xy) < 3 or span[1] <= 1e-9 * max(span[0], 1e-12) or span[0] <= 1e-9 * max(span[1], 1e-12):
+    peak = float(np.max(np.abs(phi))) if phi.size else 0.0
+    if normalised:
+        phi = phi / (peak or 1.0)
+        unit = "phi / max |phi|"
+    if not is_planar(xy):
+        span = np.ptp(xy, axis=0) if len(xy) else np.zeros(2)
         axis = 0 if span[0] >= span[1] else 1
         order = np.argsort(xy[:, axis])
         ax.plot(xy[order, axis], phi[order], "o-", color="tab:blue")
         ax.axhline(0, color="0.5", lw=0.6)
         ax.set_xlabel(f"{'xy'[axis]} [m]")
-        ax.set_ylabel(f"phi [{unit}]")
+        ax.set_ylabel(unit if normalised else f"phi [{unit}]")
     else:
         face = np.array([r == "face" for r in mm.point_region])
         xc, a, b = face_outline(xy, face)
@@ -190,17 +210,19 @@ def plot_mode_shape(ident, k, ax=None, colorbar=True):
             ax.plot(hx, np.zeros_like(hx), color="0.4", lw=1)
         tri = face_triangulation(xy, face)
         if tri is not None:
-            ax.tricontourf(tri, phi[face], levels=np.linspace(-lim, lim, 17), cmap="RdBu_r", alpha=0.85)
+            ax.tripcolor(tri, phi[face], shading="gouraud", cmap="RdBu_r", vmin=-lim, vmax=lim)
         sc = ax.scatter(xy[:, 0], xy[:, 1], c=phi, cmap="RdBu_r", vmin=-lim, vmax=lim, edgecolors="k", s=28,
                         zorder=3)
         ax.set_aspect("equal")
+        _few_ticks(ax)
         ax.set_xlabel("x from the butt [m]")
         ax.set_ylabel("y [m]")
-        if colorbar:
-            from mpl_toolkits.axes_grid1 import make_axes_locatable
-            cax = make_axes_locatable(ax).append_axes("right", size="3%", pad=0.08)
-            ax.figure.colorbar(sc, cax=cax, label=f"phi [{unit}]")
-    ax.set_title(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz, zeta {ident.damping_ratio[k]:.4f}",
+        if colorbar:           # an inset follows the panel's box after set_aspect: the bar is as tall as the panel
+            cax = ax.inset_axes((1.02, 0.0, 0.025, 1.0))
+            ax.figure.colorbar(sc, cax=cax, label=unit if normalised else f"phi [{unit}]", ticks=[-lim, 0.0, lim],
+                               format="%.3g")
+    big = f", max |phi| {peak:.3g}" + (" 1/sqrt(kg)" if mm.mass_normalised else " (unscaled)") if normalised else ""
+    ax.set_title(f"mode {k + 1}: {ident.natural_frequency_hz[k]:.2f} Hz, zeta {ident.damping_ratio[k]:.4f}{big}",
                  fontsize=10)
     return ax
 
@@ -223,58 +245,3 @@ def frf_fit_pairs(frf_set) -> list[tuple[int, int]]:
     pairs += [(o, i) for o in range(len(s.output_point_id)) for i in range(len(s.input_point_id))
               if (o, i) not in pairs and meas[o, i]]
     return pairs
-
-
-def frf_fit_figure(ident, pairs):
-    """One page of FRF fits: magnitude over phase for each (output, input) pair (one legend for the page)."""
-    import matplotlib.pyplot as plt
-    nc = min(3, len(pairs))
-    nr = int(np.ceil(len(pairs) / nc))
-    fig = plt.figure(figsize=(5.0 * nc, 4.2 * nr))
-    outer = fig.add_gridspec(nr, nc, hspace=0.45, wspace=0.32, left=0.06, right=0.98, top=0.96, bottom=0.05)
-    for n, (o, i) in enumerate(pairs):
-        inner = outer[n // nc, n % nc].subgridspec(2, 1, height_ratios=(2.2, 1.0), hspace=0.08)
-        ax = fig.add_subplot(inner[0])
-        pax = fig.add_subplot(inner[1], sharex=ax)
-        plot_frf_fit(ident, o, i, ax, phase_ax=pax, legend=False)
-        if n == 0:
-            fig.legend(*ax.get_legend_handles_labels(), loc="upper right", fontsize=8, ncol=2)
-    return fig
-
-
-def save_fit_plots(ident, folder, outs) -> list[Path]:
-    """Write stabilization.png, frf_fit.png (and frf_fit_2.png, ... when there are more than
-    :data:`FRF_FIT_PER_PAGE` FRFs), auto_mac.png and mode_shapes.png into ``folder`` via an OutputSet."""
-    import matplotlib.pyplot as plt
-
-    folder = Path(folder)
-    written = []
-
-    def save(fig, name):
-        path = folder / name
-        fig.savefig(outs.add(path), dpi=110, format="png", pil_kwargs=FAST_PNG)
-        plt.close(fig)
-        written.append(path)
-
-    fig, ax = plt.subplots(figsize=(10, 6))
-    plot_stabilization(ident, ax)
-    fig.tight_layout()
-    save(fig, "stabilization.png")
-
-    pairs = frf_fit_pairs(ident.frf_set)
-    pages = [pairs[k:k + FRF_FIT_PER_PAGE] for k in range(0, len(pairs), FRF_FIT_PER_PAGE)]
-    for n, page in enumerate(pages):       # every FRF on some page: frf_fit.png, frf_fit_2.png, ...
-        save(frf_fit_figure(ident, page), "frf_fit.png" if n == 0 else f"frf_fit_{n + 1}.png")
-
-    fig, ax = plt.subplots(figsize=(6, 5))
-    plot_auto_mac(ident, ax)
-    save(fig, "auto_mac.png")
-
-    n = ident.n_modes
-    nr, nc = mode_grid(n)
-    fig, axes = plt.subplots(nr, nc, figsize=(7.0 * nc, 3.2 * nr), squeeze=False)
-    for k, ax in enumerate(axes.ravel()):
-        plot_mode_shape(ident, k, ax)
-    fig.tight_layout()
-    save(fig, "mode_shapes.png")
-    return written

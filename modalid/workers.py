@@ -1,0 +1,317 @@
+"""Helper processes that die with their parent, and a helper that prepares while the command works.
+
+Two pieces (docs/identification_plots.rst, "How the plots keep up with the fit"):
+
+* :func:`die_with_parent` -- the first thing a forked helper does: it asks the Linux kernel
+  for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``), exits at once if the parent
+  is already gone (the race between fork and prctl), and runs a watchdog thread that exits the
+  process when its parent changes (the portable fallback where prctl does not exist, e.g. macOS).
+  A helper killed so leaves nothing: it never writes a file (it hands its results back through
+  a pipe, and the command writes them through :class:`modalid.outputs.OutputSet`).
+* :class:`Prepared` -- one helper forked now, which runs ``prepare`` (e.g. imports matplotlib)
+  while the command computes on the other core; :meth:`Prepared.run` then hands it the calls,
+  which it runs in itself and in forks of itself (one process a call, all prepared), and returns
+  their results in order.  The command waits for every helper before it returns
+  (:meth:`Prepared.close`, also on an error or an interrupt): none outlives it.  Where fork does
+  not exist (Windows) or fails, the calls run in the command's own process, one after the
+  other: the same results, later.
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import ctypes.util
+import gc
+import os
+import pickle
+import signal
+import sys
+import threading
+import time
+import traceback
+
+PR_SET_PDEATHSIG = 1
+WATCHDOG_PERIOD_S = 0.5
+#: how long :meth:`Prepared.close` waits for its helper to end before it kills it [s]
+END_TIMEOUT_S = 5.0
+
+
+def _parent_death_signal() -> bool:
+    """Ask for SIGKILL when the parent dies (Linux); True when the kernel accepted it."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):      # pragma: no cover - no libc / no prctl
+        return False
+
+
+def _watchdog(parent_pid: int) -> None:
+    event = threading.Event()
+    while not event.wait(WATCHDOG_PERIOD_S):
+        if os.getppid() != parent_pid:
+            os._exit(1)
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """In a freshly forked helper: die with the process ``parent_pid`` (module doc)."""
+    _parent_death_signal()
+    if os.getppid() != parent_pid:          # the parent died before prctl took effect
+        os._exit(1)
+    threading.Thread(target=_watchdog, args=(parent_pid,), daemon=True, name="parent-watchdog").start()
+
+
+class WorkerError(RuntimeError):
+    """A helper process failed in a way that is not an exception of the call (it died, or its error cannot be
+    sent back)."""
+
+
+def _write(fd: int, data: bytes) -> None:
+    """One message: its length (8 bytes) and ``data``."""
+    view = memoryview(len(data).to_bytes(8, "little") + data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _send(fd: int, obj) -> None:
+    _write(fd, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _recv(fd: int):
+    def exactly(n):
+        chunks, got = [], 0
+        while got < n:
+            b = os.read(fd, min(n - got, 1 << 20))
+            if not b:
+                raise EOFError
+            chunks.append(b)
+            got += len(b)
+        return b"".join(chunks)
+    return pickle.loads(exactly(int.from_bytes(exactly(8), "little")))
+
+
+def _outcome(fn, args):
+    """("ok", result) or ("error", exception, traceback text), the exception replaced when it cannot be pickled."""
+    try:
+        return ("ok", fn(*args))
+    except BaseException as exc:          # noqa: BLE001 - every failure goes back to the command
+        text = traceback.format_exc()
+        try:
+            pickle.dumps(exc)
+        except Exception:                 # noqa: BLE001
+            exc = WorkerError(f"{type(exc).__name__}: {exc}")
+        return ("error", exc, text)
+
+
+def _serve_one(prepared, k: int, down: int, up: int) -> None:
+    """Read the calls, run the ``k``-th, send its outcome (or the failure of ``prepare``)."""
+    try:
+        calls = _recv(down)
+    except EOFError:                       # the command ended before it needed the helper
+        return
+    if prepared[0] == "error":             # e.g. matplotlib missing: the command raises the same error
+        _send(up, prepared)
+        return
+    if k < len(calls):
+        _send(up, _outcome(*calls[k]))
+
+
+def _serve(prepare, pipes) -> None:
+    """The helper's life: prepare, fork one prepared clone a pipe pair beyond the first, each serving its own."""
+    # a short life: no cyclic garbage collection, whose passes over every object of the command's heap would
+    # copy each of its pages (copy-on-write) and cost more than the little memory it would free
+    gc.disable()
+    gc.freeze()
+    prepared = _outcome(prepare, ())
+    me, clones = os.getpid(), []
+    for k in range(1, len(pipes)):
+        pid = os.fork()
+        if pid == 0:                       # a clone: its own pipes only
+            try:
+                for n, fds in enumerate(pipes):
+                    if n != k:
+                        for fd in fds:
+                            os.close(fd)
+                die_with_parent(me)
+                _serve_one(prepared, k, *pipes[k])
+            finally:
+                os._exit(0)
+        clones.append(pid)
+
+    def end_clones(signum, frame):         # the command ends its helper: the clones go first, reaped
+        for pid in clones:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        for pid in clones:
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, 0)
+        os._exit(1)
+    signal.signal(signal.SIGTERM, end_clones)
+    for fds in pipes[1:]:
+        for fd in fds:
+            os.close(fd)
+    try:
+        _serve_one(prepared, 0, *pipes[0])
+    finally:
+        for pid in clones:                 # every clone answered (or the command ended): reap them
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, 0)
+
+
+def _resolve(prepare):
+    """``prepare`` itself, or the function named by "package.module:function" (imported when called)."""
+    if not isinstance(prepare, str):
+        return prepare
+
+    def call():
+        import importlib
+        module, _, name = prepare.partition(":")
+        getattr(importlib.import_module(module), name)()
+    return call
+
+
+class Prepared:
+    """A helper process forked now that runs ``prepare()`` while the command goes on (module doc).
+
+    ``prepare``: a function, or "package.module:function" (imported in the helper only: the fork does not wait
+    for the import).  ``processes``: how many calls :meth:`run` may run at once (the helper forks the others,
+    prepared, as soon as it is).  Use as a context manager; :meth:`run` at most once.
+    """
+
+    def __init__(self, prepare, processes: int = 1):
+        prepare = self._prepare = _resolve(prepare)
+        self.processes = max(1, int(processes))
+        self._pid, self._answered = None, False
+        if (not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS")
+                or threading.current_thread() is not threading.main_thread()):
+            return
+        fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
+        parent = os.getpid()
+        # Ctrl-C and SIGTERM held across the fork: a handler of the command's run in the new process before it
+        # is a helper would carry it back into the command (a second command, or a second test session)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            pid = os.fork()
+        except OSError:                    # no process left: the calls run here
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            for group in fds:
+                for fd in group:
+                    os.close(fd)
+            return
+        if pid == 0:                       # the helper: never returns into the command
+            code = 0
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C, ends its helpers
+                signal.signal(signal.SIGTERM, signal.SIG_DFL)
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
+                for down_r, down_w, up_r, up_w in fds:
+                    os.close(down_w)
+                    os.close(up_r)
+                die_with_parent(parent)
+                _serve(prepare, [(down_r, up_w) for down_r, _, _, up_w in fds])
+            except BaseException:          # noqa: BLE001 - the command sees a missing answer
+                code = 1
+            finally:
+                os._exit(code)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        for down_r, _, _, up_w in fds:
+            os.close(down_r)
+            os.close(up_w)
+        self._pid = pid
+        self._down = [g[1] for g in fds]
+        self._up = [g[2] for g in fds]
+
+    @property
+    def forked(self) -> bool:
+        """True when helper processes run the calls (False: they run in this process)."""
+        return self._pid is not None
+
+    def run(self, calls, while_waiting=None, on_result=None) -> list:
+        """The results of ``[fn(*args) for fn, args in calls]``, at most :attr:`processes` calls, each run by a
+        helper process, all at once.
+
+        ``while_waiting()`` runs in this process meanwhile; ``on_result(k, result)`` as each result arrives
+        (in the order they finish).  An exception of a call is raised here.  Returns the list of results in
+        the order of ``calls``, and the value of ``while_waiting`` appended when given.
+        """
+        calls = [(fn, tuple(args)) for fn, args in calls]
+        if len(calls) > self.processes:
+            raise ValueError(f"{len(calls)} calls for {self.processes} helper process(es)")
+        if not self.forked:                # one after the other, here: while_waiting first, as it would start
+            extra = [while_waiting()] if while_waiting is not None else []
+            self._prepare()
+            results = []
+            for k, (fn, args) in enumerate(calls):
+                results.append(fn(*args))
+                if on_result is not None:
+                    on_result(k, results[-1])
+            return results + extra
+        try:
+            message = pickle.dumps(calls, protocol=pickle.HIGHEST_PROTOCOL)   # once: the calls share their data
+            for fd in self._down:
+                _write(fd, message)
+        except OSError:
+            self.close()
+            raise WorkerError("a helper process of the command ended early") from None
+        try:
+            extra = [while_waiting()] if while_waiting is not None else []
+            results = self._collect(len(calls), on_result)
+        except BaseException:
+            self.close()
+            raise
+        self._answered = True              # the helpers end by themselves now: close() waits for them
+        return results + extra
+
+    def _collect(self, n: int, on_result) -> list:
+        import select
+        results, waiting = [None] * n, dict(zip(self._up[:n], range(n)))
+        while waiting:
+            ready, _, _ = select.select(list(waiting), [], [])
+            for fd in ready:
+                k = waiting.pop(fd)
+                try:
+                    o = _recv(fd)
+                except EOFError:
+                    raise WorkerError("a helper process of the command ended before it answered") from None
+                if o[0] == "error":
+                    if o[2] and hasattr(o[1], "add_note"):
+                        o[1].add_note("in a helper process:\n" + o[2])
+                    raise o[1]
+                results[k] = o[1]
+                if on_result is not None:
+                    on_result(k, o[1])
+        return results
+
+    def close(self) -> None:
+        """End the helper and its clones, and reap it (which reaps them).
+
+        After :meth:`run` answered, the helpers are ending by themselves and this waits for them; before,
+        or after an error, the helper gets SIGTERM, kills and reaps its clones, and exits (SIGKILL if it
+        has not within :data:`END_TIMEOUT_S`).  When this returns no helper process is left.
+        """
+        if self._pid is None:
+            return
+        pid, self._pid = self._pid, None
+        for fd in self._down + self._up:
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        if not self._answered:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGTERM)
+        deadline = time.monotonic() + END_TIMEOUT_S
+        while time.monotonic() < deadline:
+            done, _ = os.waitpid(pid, os.WNOHANG)
+            if done:
+                return
+            time.sleep(0.002)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)           # its clones die with it (die_with_parent)
+        os.waitpid(pid, 0)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
