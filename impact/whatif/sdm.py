@@ -40,15 +40,16 @@ points, R.  On the N modes alone the result is their Rayleigh-Ritz approximation
 frequency an upper bound -- 1.3-1.6 % too high for 15 g of tape at 3 and 9 o'clock with modes
 to 2 kHz, where a point inertia loads a twisting frame.  R is estimated at the masses
 (:mod:`impact.whatif.residual`) and added as r static pseudo-coordinates [MacNeal1971]: with
-R = U diag(s) U^T, coordinates p of unit stiffness and no mass whose displacement at the masses
-is U sqrt(s) p, so that a static force f at the masses deflects them by R f on top of the
-identified modes:
+R = U diag(s) U^T, coordinates p of no mass of their own whose displacement at the masses is
+c_j u_j p_j and whose stiffness is c_j^2 / s_j, so that a static force f at the masses deflects
+them by R f on top of the identified modes (c_j = 1 / sqrt(u_j^T diag(m) u_j) keeps their mass
+block at 1, whatever the size of R: :func:`modification_basis`):
 
 .. math::
 
-    \\psi = [\\psi_{rigid}\\; \\phi\\; U \\sqrt{s}], \\quad
+    \\psi = [\\psi_{rigid}\\; \\phi\\; U C], \\quad
     \\tilde M = \\mathrm{diag}(I_{3+N}, 0_r) + \\sum_i m_i \\psi_i \\psi_i^T, \\quad
-    \\tilde K = \\mathrm{diag}(0_3, \\omega^2, I_r).
+    \\tilde K = \\mathrm{diag}(0_3, \\omega^2, C^2 S^{-1}).
 
 The r extra eigenvalues are the masses on the residual flexibility alone, far above the band,
 and are dropped (the N modes descending from the identified ones are kept by an assignment on
@@ -90,6 +91,10 @@ N_RIGID = 3
 RESIDUAL_FACTOR = 2.0
 #: pseudo-coordinates of the residual flexibility below this fraction of its largest eigenvalue are dropped
 RESIDUAL_RANK_RTOL = 1e-8
+#: ... and those that change the top frequency by less than this, relative (m s omega_N^2): nothing to add,
+#: and their stiffness 1 / (m s) would be over 1e6 omega_N^2, where eigh's absolute error (eps ||K~||) spoils
+#: the frequencies below
+RESIDUAL_MIN_EFFECT = 1e-6
 #: a mass farther than this from every model point has extrapolated shapes (a warning) [m]
 EXTRAPOLATION_WARNING_M = EXTRAPOLATION_M
 #: a mass outside the model points' convex hull by more than this has extrapolated shapes [m]
@@ -216,8 +221,8 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     xy = np.array([[m.x_m, m.y_m] for m in masses])
     phi_m = shapes_at_points(modal, props, xy, warn=warn)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    psi, at_points = modification_basis(modal, props, xy, phi_m, residual=residual)
-    solved = [_solve(psi, mk, omega, n, k) for k in (1.0, 1.0 / RESIDUAL_FACTOR, RESIDUAL_FACTOR)]
+    psi, at_points, stiffness = modification_basis(modal, props, xy, phi_m, residual=residual, mass_kg=mk)
+    solved = [_solve(psi, mk, omega, n, stiffness, k) for k in (1.0, 1.0 / RESIDUAL_FACTOR, RESIDUAL_FACTOR)]
     omega_new, vec = solved[0]
     damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega,
                               np.zeros(psi.shape[1] - N_RIGID - n)])
@@ -241,35 +246,47 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec)
 
 
-def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True):
-    """The modification's basis at the masses (n_masses, 3 + N + r) and at the model points (n_points, ...).
+def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None):
+    """The modification's basis at the masses and at the model points, and its pseudo-coordinates' stiffness.
 
     The rigid-body modes (:func:`rigid_shapes`), the N identified modes and r static
     pseudo-coordinates of the residual flexibility R at the masses
-    (:func:`impact.whatif.residual.residual_flexibility`): with R = U diag(s) U^T (the s above
-    :data:`RESIDUAL_RANK_RTOL` of the largest), shapes U sqrt(s) at the masses and R_pm U / sqrt(s)
-    at the model points, unit stiffness and no mass of their own (module doc); ``residual=False``: none.
+    (:func:`impact.whatif.residual.residual_flexibility`), with no mass of their own (module doc).
+    With R = U diag(s) U^T, pseudo-coordinate j has the shape c_j u_j at the masses, c_j R_pm u_j / s_j
+    at the model points and the stiffness c_j^2 / s_j (a static flexibility s_j u_j u_j^T), scaled by
+    c_j = 1 / sqrt(u_j^T diag(m) u_j) so that its block of the mass matrix is 1 and the eigenproblem
+    stays well conditioned however small R is.  An s_j below :data:`RESIDUAL_RANK_RTOL` of the largest,
+    or one whose frequency change m s_j omega_N^2 is below :data:`RESIDUAL_MIN_EFFECT`, is dropped;
+    ``residual=False``: none.
+
+    Returns
+    -------
+    psi : ndarray (n_masses, 3 + N + r)        at the masses [1/sqrt(kg)]
+    at_points : ndarray (n_points, 3 + N + r)  at the model points [1/sqrt(kg)]
+    stiffness : ndarray (r,)                   of the pseudo-coordinates [1/s^2]
     """
     xy = np.asarray(xy_m, float).reshape(-1, 2)
     phi_m = shapes_at_points(modal, props, xy, warn=False) if phi_at_masses is None else phi_at_masses
+    mk = np.ones(len(xy)) if mass_kg is None else np.asarray(mass_kg, float)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
     r_mm, r_pm = residual_flexibility(shape_field(modal), modal.point_xy_m, omega, xy)
-    if not residual:
-        r_mm, r_pm = np.zeros_like(r_mm), np.zeros_like(r_pm)
     s, vecs = np.linalg.eigh(0.5 * (r_mm + r_mm.T))
-    keep = s > RESIDUAL_RANK_RTOL * float(s.max()) if s.size and s.max() > 0 else np.zeros(s.size, bool)
-    u, s = vecs[:, keep], s[keep]
-    psi = np.hstack([rigid_shapes(props, xy), phi_m, u * np.sqrt(s)])
-    at_points = np.hstack([rigid_shapes(props, modal.point_xy_m), modal.mode_shape, r_pm @ u / np.sqrt(s)])
-    return psi, at_points
+    m_dir = (vecs ** 2 * mk[:, None]).sum(axis=0)                     # u_j^T diag(m) u_j [kg]
+    keep = np.zeros(s.size, bool)
+    if residual and s.size and s.max() > 0:
+        keep = (s > RESIDUAL_RANK_RTOL * float(s.max())) & (m_dir * s * float(omega.max()) ** 2 > RESIDUAL_MIN_EFFECT)
+    u, s, c = vecs[:, keep], s[keep], 1.0 / np.sqrt(m_dir[keep])
+    psi = np.hstack([rigid_shapes(props, xy), phi_m, u * c])
+    at_points = np.hstack([rigid_shapes(props, modal.point_xy_m), modal.mode_shape, r_pm @ u * (c / s)])
+    return psi, at_points, c ** 2 / s
 
 
-def _solve(psi, mk, omega, n, scale=1.0):
+def _solve(psi, mk, omega, n, stiffness, scale=1.0):
     """(omega', v): the N new modes of the modified racket in the basis ``psi`` (module doc), the residual
-    flexibility scaled by ``scale`` (its pseudo-coordinates' stiffness 1 / scale)."""
+    flexibility scaled by ``scale`` (its pseudo-coordinates' stiffness divided by it)."""
     n_res = psi.shape[1] - N_RIGID - n
     m_tilde = np.diag(np.concatenate([np.ones(N_RIGID + n), np.zeros(n_res)])) + (psi.T * mk) @ psi
-    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2, np.full(n_res, 1.0 / scale)]))
+    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2, np.asarray(stiffness, float) / scale]))
     lam, vec = linalg.eigh(k_tilde, m_tilde)
     lam, vec = lam[N_RIGID:], vec[:, N_RIGID:]
     # the N modes descending from the identified ones (the others are the masses on the residual

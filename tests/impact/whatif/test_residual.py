@@ -131,3 +131,25 @@ def test_the_residual_halves_the_error_of_tape_at_3_and_9_oclock():
         worst_without = max(worst_without, np.abs(wt.paired_errors(plain.modal, truth)[:, 0]).max())
     assert worst_without > 0.01
     assert worst_with < 0.5 * worst_without, (worst_with, worst_without)
+
+
+@pytest.mark.parametrize("case", ["clustered", "three_close", "tiny", "heavy"])
+def test_the_residual_only_lowers_the_frequencies_however_small_or_clustered(case):
+    """More basis vectors can only lower each ordered eigenvalue (Courant-Fischer): with the residual's
+    pseudo-coordinates every new frequency is at most the plain SDM's, also for masses 0.1 mm apart, tiny
+    masses and a residual many orders of magnitude smaller (the eigenproblem must stay well conditioned)."""
+    from impact.whatif.masses import PointMass
+    from impact.whatif.sdm import modify
+    from tests.support.whatif_truth import identified_model
+    model = identified_model("is10")
+    masses = {"clustered": [PointMass(1e-5, 0.5, 0.1), PointMass(1e-5, 0.5, 0.1001)],
+              "three_close": [PointMass(1e-4, 0.5, 0.1 + d) for d in (0.0, 0.005, 0.01)],
+              "tiny": [PointMass(1e-8, 0.6, -0.05)],
+              "heavy": [PointMass(0.0075, 0.5089, 0.1446), PointMass(0.0075, 0.5089, -0.1446)]}[case]
+    with_r = modify(model.modal, model.properties, masses, warn=False)
+    plain = modify(model.modal, model.properties, masses, warn=False, residual=False)
+    f, f0 = with_r.modal.natural_frequency_hz, plain.modal.natural_frequency_hz
+    assert np.all(f <= f0 * (1 + 1e-10)), (case, f - f0)        # eigh's rounding: eps x 1e6 (sdm doc)
+    # the truncation error (the change when the residual is halved or doubled) is of the size of the
+    # change the residual made: about it for a small residual, never many times it
+    assert np.all(with_r.truncation_error <= 3 * (f0 - f) / f + 1e-10), (case, with_r.truncation_error, (f0 - f) / f)

@@ -102,7 +102,7 @@ def test_new_modes_are_mass_normalised_and_orthogonal_to_the_new_rigid_body():
     from impact.whatif.sdm import N_RIGID, modification_basis
     xy = np.array([[m[1], m[2]] for m in masses])
     mk = np.array([m[0] for m in masses])
-    psi, at_points = modification_basis(model.modal, model.properties, xy)
+    psi, at_points, _ = modification_basis(model.modal, model.properties, xy, mass_kg=mk)
     V = mod.coordinates
     n = model.modal.n_modes
     assert psi.shape[1] == V.shape[0] > N_RIGID + n             # the residual's pseudo-coordinates are in
