@@ -183,7 +183,7 @@ class Prepared:
         prepare = self._prepare = _resolve(prepare)
         self.processes = max(1, int(processes))
         self._pid, self._answered = None, False
-        if (not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS")
+        if (not hasattr(os, "fork") or os.environ.get("MODALID_NO_HELPERS", "0") not in ("", "0")
                 or threading.current_thread() is not threading.main_thread()):
             return
         fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
@@ -214,13 +214,17 @@ class Prepared:
                 code = 1
             finally:
                 os._exit(code)
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
         for down_r, _, _, up_w in fds:
             os.close(down_r)
             os.close(up_w)
         self._pid = pid
         self._down = [g[1] for g in fds]
         self._up = [g[2] for g in fds]
+        try:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)     # a Ctrl-C held across the fork arrives here
+        except BaseException:
+            self.close()                   # the helper is known by now: ended and reaped, its pipes closed
+            raise
 
     @property
     def forked(self) -> bool:
@@ -292,22 +296,32 @@ class Prepared:
         """
         if self._pid is None:
             return
-        pid, self._pid = self._pid, None
-        for fd in self._down + self._up:
+        pid, fds = self._pid, self._down + self._up
+        self._down, self._up = [], []
+        for fd in fds:
             with contextlib.suppress(OSError):
                 os.close(fd)
-        if not self._answered:
+        try:
+            if not self._answered:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGTERM)
+            deadline = time.monotonic() + END_TIMEOUT_S
+            while time.monotonic() < deadline:
+                done, _ = os.waitpid(pid, os.WNOHANG)
+                if done:
+                    return
+                time.sleep(0.002)
             with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGTERM)
-        deadline = time.monotonic() + END_TIMEOUT_S
-        while time.monotonic() < deadline:
-            done, _ = os.waitpid(pid, os.WNOHANG)
-            if done:
-                return
-            time.sleep(0.002)
-        with contextlib.suppress(ProcessLookupError):
-            os.kill(pid, signal.SIGKILL)           # its clones die with it (die_with_parent)
-        os.waitpid(pid, 0)
+                os.kill(pid, signal.SIGKILL)           # its clones die with it (die_with_parent)
+            os.waitpid(pid, 0)
+        except BaseException:              # a second Ctrl-C while waiting: the helper is still ended and reaped
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(pid, 0)
+            raise
+        finally:
+            self._pid = None
 
     def __enter__(self):
         return self

@@ -82,6 +82,36 @@ def test_a_helper_never_used_is_ended_and_reaped():
     assert {c.pid for c in _children()} == before
 
 
+@fork_only
+def test_a_ctrl_c_held_across_the_fork_ends_and_reaps_the_helper(monkeypatch):
+    """A Ctrl-C that arrives while the fork holds it is raised as the mask is restored, inside Prepared():
+    the helper is known by then, so it is ended and reaped and its pipes closed (no with-block ran)."""
+    import modalid.workers as w
+    real_fork = os.fork
+
+    def fork():
+        pid = real_fork()
+        if pid:
+            os.kill(os.getpid(), signal.SIGINT)            # held by the mask until Prepared restores it
+        return pid
+    before = {c.pid for c in _children()}
+    fds_before = set(os.listdir("/proc/self/fd"))
+    monkeypatch.setattr(w.os, "fork", fork)
+    with pytest.raises(KeyboardInterrupt):
+        with Prepared("time:time", processes=2):
+            pytest.fail("the block ran")
+    monkeypatch.setattr(w.os, "fork", real_fork)
+    assert {c.pid for c in psutil.Process().children(recursive=True)} == before     # none left, not even a zombie
+    assert set(os.listdir("/proc/self/fd")) <= fds_before
+
+
+def test_helpers_are_off_only_when_the_variable_asks(monkeypatch):
+    for value, forked in (("1", False), ("yes", False), ("0", True), ("", True)):
+        monkeypatch.setenv("MODALID_NO_HELPERS", value)
+        with Prepared("time:time") as helper:
+            assert helper.forked is (forked and hasattr(os, "fork")), value
+
+
 def _kill_with_helpers(script, sig, n, tmp_path):
     """Run ``script``, wait for ``n`` helper processes (the helper and its forks), send ``sig``; return the
     helpers alive 5 s later."""
