@@ -49,8 +49,13 @@ def _csv(made: Path, committed: Path):
                 if ca != cb:
                     return f"line {line_no}: {ca!r} != {cb!r}"
                 continue
-            if abs(fa - fb) > 1.01 * max(last_digit_unit(ca), last_digit_unit(cb)):
-                return f"line {line_no}: {ca} != {cb}"
+            if math.isnan(fa) or math.isnan(fb):
+                if not (math.isnan(fa) and math.isnan(fb)):
+                    return f"line {line_no}: {ca} != {cb}"
+                continue
+            if not abs(fa - fb) <= 1.01 * max(last_digit_unit(ca), last_digit_unit(cb)):   # inf - inf: NaN
+                if fa != fb:
+                    return f"line {line_no}: {ca} != {cb}"
     return None
 
 
@@ -92,7 +97,8 @@ def _uff(made: Path, committed: Path):
         for k in da:
             va, vb = da[k], db[k]
             if isinstance(va, np.ndarray) and va.dtype.kind in "fc" and va.ndim == 1 and k == "data":
-                ok = va.shape == vb.shape and np.all(np.abs(va - vb) <= UFF_PEAK_TOL * np.abs(vb).max())
+                ok = va.shape == vb.shape and (vb.size == 0 or bool(
+                    np.all(np.abs(va - vb) <= UFF_PEAK_TOL * np.abs(vb).max())))   # a NaN sample: not the same
             elif isinstance(va, np.ndarray):
                 ok = va.shape == np.shape(vb) and np.allclose(va, vb, rtol=1e-12, atol=0)
             elif isinstance(va, float):

@@ -508,21 +508,20 @@ replicas = {r['bootstrap']}
 def _keep_or_replace(made: Path, folder: Path) -> list[str]:
     """Move the regenerated files of ``made`` into ``folder``, keeping each existing file that the new one
     reproduces within the numerics' tolerances (:mod:`sample_data.compare`: the tree stays clean); the
-    names of the files replaced."""
-    import os
+    names of the files replaced.  The replacements are one output set (:class:`modalid.outputs.OutputSet`:
+    unnamed files linked into place at the end, all or none, nothing left if killed)."""
     import shutil
 
+    from modalid.outputs import OutputSet
     from sample_data.compare import difference
-    folder.mkdir(parents=True, exist_ok=True)
     replaced = []
-    for new in sorted(made.iterdir()):
-        old = folder / new.name
-        if old.is_file() and difference(new, old) is None:
-            continue
-        tmp = folder / f".{new.name}.generate-tmp"
-        shutil.copyfile(new, tmp)
-        os.replace(tmp, old)                 # whole files only: never a partly written one
-        replaced.append(new.name)
+    with OutputSet() as outs:
+        for new in sorted(made.iterdir()):
+            old = folder / new.name
+            if old.is_file() and difference(new, old) is None:
+                continue
+            shutil.copyfile(new, outs.add(old, named=True))
+            replaced.append(new.name)
     return replaced
 
 

@@ -396,6 +396,9 @@ def test_compare_keeps_what_the_numerics_move_and_names_the_rest(tmp_path):
     assert pair("t.csv", "x_m,region\n1.234568,face\n", "x_m,region\n1.234567,face\n") is None
     assert "line 2: 1.23458 != 1.234567" in pair("t.csv", "x_m,region\n1.23458,face\n", "x_m,region\n1.234567,face\n")
     assert "'frame' != 'face'" in pair("t.csv", "x_m,region\n1.234567,frame\n", "x_m,region\n1.234567,face\n")
+    assert "nan != 1.0" in pair("t.csv", "x_m\nnan\n", "x_m\n1.0\n")
+    assert "1.0 != nan" in pair("t.csv", "x_m\n1.0\n", "x_m\nnan\n")
+    assert pair("t.csv", "x_m\nnan\n", "x_m\nnan\n") is None
     assert pair("t.json", '{"f": [205.00000058]}', '{"f": [205.0000011]}') is None      # BLAS kernels (seen)
     assert ".f[0]" in pair("t.json", '{"f": [205.001]}', '{"f": [205.0000011]}')
     # a UFF time record: 1e-7 of its peak kept (converter levels), 1e-3 named
