@@ -163,10 +163,22 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
               "string_tension_n": t_after, "base_name": model.name, "base_file": base_file,
               "base_sha256": base_sha256,
               "modal_method": "structural dynamic modification in modal coordinates (3 rigid-body + "
-                              f"{0 if model.modal is None else model.modal.n_modes} identified modes)"}
+                              f"{0 if model.modal is None else model.modal.n_modes} identified modes + the "
+                              "estimated residual flexibility of the modes above them at the masses, "
+                              "impact.whatif.residual)"}
     prov = dataclasses.replace(model.provenance, edits=tuple(model.provenance.edits) + (record,))
+    # the bootstrap replicas describe the measured racket's modes and string bed: not the variant's
+    modal_reps = model.modal_replicas if mod is None else None
+    sb_reps = model.stringbed_replicas if t_after is None else None
+    for old, new, what in ((model.modal_replicas, modal_reps, "modal"), (model.stringbed_replicas, sb_reps,
+                                                                          "string-bed")):
+        if old is not None and new is None:
+            notes.append(f"note: the {what} bootstrap replicas describe the measured racket, not this variant, "
+                         f"and are not carried over: the variant's predictions have no {what} intervals "
+                         f"(measure the variant, or bootstrap its own tests)")
     new_model = model.replace(name=name or f"{model.name} + edits", properties=after, modal=modal, stringbed=sb,
-                              provenance=prov, created_utc="", created_by="")
+                              provenance=prov, created_utc="", created_by="", modal_replicas=modal_reps,
+                              stringbed_replicas=sb_reps)
     report = WhatIf(before=props, after=after, masses=masses, modification=mod, base_frequency_hz=base_f,
                     new_frequency_hz=np.asarray(new_f, float), base_damping=base_z,
                     new_damping=np.asarray(new_z, float),

@@ -231,3 +231,21 @@ def test_tension_refused_without_the_model_tension():
     with pytest.warns(PhysicsWarning, match="outside 25-65 lb"):
         m2 = model.replace(properties=__import__("dataclasses").replace(model.properties, string_tension_n=300.0))
         apply_edits(m2, (), string_tension_n=320.0)
+
+
+def test_the_measured_rackets_replicas_are_not_carried_into_a_variant_with_masses():
+    """The modal bootstrap replicas are the measured racket's modes: a variant with masses has other modes, so
+    they are dropped with a note (its predictions then have no modal intervals), not kept unchanged."""
+    from modalid.data.replicas import ModalReplicas
+    model = wt.identified_model("is10")
+    m = model.modal
+    rng = np.random.default_rng(0)
+    f = m.natural_frequency_hz * (1 + 0.01 * rng.normal(size=(8, m.n_modes)))
+    reps = ModalReplicas(f, np.tile(m.damping_ratio, (8, 1)), np.tile(np.asarray(m.mode_shape), (8, 1, 1)),
+                         np.ones((8, m.n_modes), bool), np.ones((8, m.n_modes)), m.natural_frequency_hz,
+                         m.damping_ratio)
+    model = model.replace(modal_replicas=reps)
+    new, report = apply_edits(model, [(0.005, 0.69, 0.0)], warn=False)
+    assert new.modal_replicas is None
+    assert any("modal bootstrap replicas describe the measured racket" in n for n in report.notes)
+    assert "residual flexibility" in new.provenance.edits[-1]["modal_method"]
