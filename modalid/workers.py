@@ -62,6 +62,29 @@ def die_with_parent(parent_pid: int) -> None:
     threading.Thread(target=_watchdog, args=(parent_pid,), daemon=True, name="parent-watchdog").start()
 
 
+#: the signals held across the fork of a helper (:class:`Prepared`)
+_HELD = frozenset({signal.SIGINT, signal.SIGTERM})
+
+
+def _helper_main(prepare, fds, parent: int, held) -> None:
+    """The forked helper of :class:`Prepared`: its own signal handlers before the signals are let in, the
+    command's pipe ends closed, dies with the command, serves the calls; never returns."""
+    code = 0
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C, ends its helpers
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        for down_r, down_w, up_r, up_w in fds:
+            os.close(down_w)
+            os.close(up_r)
+        die_with_parent(parent)
+        _serve(prepare, [(down_r, up_w) for down_r, _, _, up_w in fds])
+    except BaseException:          # noqa: BLE001 - the command sees a missing answer
+        code = 1
+    finally:
+        os._exit(code)
+
+
 class WorkerError(RuntimeError):
     """A helper process failed in a way that is not an exception of the call (it died, or its error cannot be
     sent back)."""
@@ -188,42 +211,41 @@ class Prepared:
             return
         fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
         parent = os.getpid()
-        # Ctrl-C and SIGTERM held across the fork: a handler of the command's run in the new process before it
-        # is a helper would carry it back into the command (a second command, or a second test session)
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        # Ctrl-C and SIGTERM across the fork: their Python handlers only noted (they run in the main thread,
+        # this one), so that no exception can leave the fork half done -- the helper unknown, the signals
+        # blocked -- and the signals themselves blocked, so that a handler of the command's run in the new
+        # process before it is a helper cannot carry it back into the command (a second command, or a second
+        # test session); noted signals are delivered again once the helper is known
+        noted = []
+        handlers = {sig: signal.signal(sig, lambda signum, frame: noted.append(signum)) for sig in _HELD}
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         try:
-            pid = os.fork()
-        except OSError:                    # no process left: the calls run here
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
-            for group in fds:
-                for fd in group:
-                    os.close(fd)
-            return
-        if pid == 0:                       # the helper: never returns into the command
-            code = 0
             try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)      # the command handles Ctrl-C, ends its helpers
-                signal.signal(signal.SIGTERM, signal.SIG_DFL)
-                signal.pthread_sigmask(signal.SIG_SETMASK, held)
-                for down_r, down_w, up_r, up_w in fds:
-                    os.close(down_w)
-                    os.close(up_r)
-                die_with_parent(parent)
-                _serve(prepare, [(down_r, up_w) for down_r, _, _, up_w in fds])
-            except BaseException:          # noqa: BLE001 - the command sees a missing answer
-                code = 1
-            finally:
-                os._exit(code)
-        for down_r, _, _, up_w in fds:
-            os.close(down_r)
-            os.close(up_w)
-        self._pid = pid
-        self._down = [g[1] for g in fds]
-        self._up = [g[2] for g in fds]
+                pid = os.fork()
+            except OSError:                # no process left: the calls run here
+                pid = None
+                for group in fds:
+                    for fd in group:
+                        os.close(fd)
+            if pid == 0:                   # the helper: never returns into the command
+                _helper_main(prepare, fds, parent, held)
+            if pid is not None:
+                for down_r, _, _, up_w in fds:
+                    os.close(down_r)
+                    os.close(up_w)
+                self._pid = pid
+                self._down = [g[1] for g in fds]
+                self._up = [g[2] for g in fds]
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            for sig, handler in handlers.items():
+                if handler is not None:    # None: a handler not set from Python, which signal() cannot restore
+                    signal.signal(sig, handler)
         try:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)     # a Ctrl-C held across the fork arrives here
+            for sig in noted:              # the command's own handlers, now that the helper can be ended
+                signal.raise_signal(sig)
         except BaseException:
-            self.close()                   # the helper is known by now: ended and reaped, its pipes closed
+            self.close()
             raise
 
     @property

@@ -83,25 +83,41 @@ def test_a_helper_never_used_is_ended_and_reaped():
 
 
 @fork_only
-def test_a_ctrl_c_held_across_the_fork_ends_and_reaps_the_helper(monkeypatch):
-    """A Ctrl-C that arrives while the fork holds it is raised as the mask is restored, inside Prepared():
-    the helper is known by then, so it is ended and reaped and its pipes closed (no with-block ran)."""
+@pytest.mark.parametrize("how", ["kill", "kill, another thread", "handler at once"])
+def test_a_ctrl_c_during_the_fork_ends_and_reaps_the_helper(monkeypatch, how):
+    """A Ctrl-C that arrives during the fork is noted, and delivered once the helper is known: the helper is
+    ended and reaped, its pipes closed, the signals unblocked again -- also when another thread of the
+    process (a test runner's, a progress bar's) takes the signal, so that Python's handler runs in the main
+    thread right after the fork ("handler at once": what that looks like, made certain; seen in CI, where the
+    signals were left blocked and the helper unknown)."""
+    import threading
+
     import modalid.workers as w
     real_fork = os.fork
 
     def fork():
         pid = real_fork()
-        if pid:
-            os.kill(os.getpid(), signal.SIGINT)            # held by the mask until Prepared restores it
+        if pid and how == "handler at once":
+            signal.getsignal(signal.SIGINT)(signal.SIGINT, None)
+        elif pid:
+            os.kill(os.getpid(), signal.SIGINT)
         return pid
-    before = {c.pid for c in _children()}
+    stop = threading.Event()
+    if how == "kill, another thread":
+        threading.Thread(target=stop.wait, daemon=True).start()
+    before = {c.pid for c in psutil.Process().children(recursive=True)}
     fds_before = set(os.listdir("/proc/self/fd"))
     monkeypatch.setattr(w.os, "fork", fork)
-    with pytest.raises(KeyboardInterrupt):
-        with Prepared("time:time", processes=2):
-            pytest.fail("the block ran")
-    monkeypatch.setattr(w.os, "fork", real_fork)
-    assert {c.pid for c in psutil.Process().children(recursive=True)} == before     # none left, not even a zombie
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with Prepared("time:time", processes=2):
+                pytest.fail("the block ran")
+    finally:
+        monkeypatch.setattr(w.os, "fork", real_fork)
+        stop.set()
+    assert not {signal.SIGINT, signal.SIGTERM} & signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert {c.pid for c in psutil.Process().children(recursive=True)} <= before     # none left, not a zombie
     assert set(os.listdir("/proc/self/fd")) <= fds_before
 
 
