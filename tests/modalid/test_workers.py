@@ -8,10 +8,11 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
+
+from tests.support.processes import children_then_kill
 
 from modalid.errors import InputError
 from modalid.workers import Prepared, WorkerError
@@ -133,33 +134,7 @@ def _kill_with_helpers(script, sig, n, tmp_path):
     helpers alive 5 s later."""
     path = tmp_path / "parent.py"
     path.write_text(textwrap.dedent(script))
-    proc = subprocess.Popen([sys.executable, str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            cwd=tmp_path)
-    kids = []
-    try:
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < 60 and proc.poll() is None:
-            kids = psutil.Process(proc.pid).children(recursive=True)
-            if len(kids) >= n:
-                break
-            time.sleep(0.02)
-        assert len(kids) >= n, "the helpers never started"
-        os.kill(proc.pid, sig)
-        proc.wait(timeout=30)
-        deadline, alive = time.monotonic() + 5.0, kids
-        while time.monotonic() < deadline and alive:
-            alive = [k for k in kids if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
-            time.sleep(0.05)
-        return alive
-    finally:
-        for k in kids:                                     # never leave a process behind, whatever happened
-            try:
-                k.kill()
-            except psutil.NoSuchProcess:
-                pass
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    return children_then_kill([sys.executable, str(path)], sig, n, cwd=tmp_path)
 
 
 SLEEPERS = """

@@ -2,12 +2,9 @@
 from __future__ import annotations
 
 import math
-import os
 import signal
-import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +12,7 @@ import pytest
 
 psutil = pytest.importorskip("psutil")       # installed with the test extra (dask[distributed])
 
+from tests.support.processes import children_then_kill  # noqa: E402
 from impact.timedomain.beam import beam_modal_model  # noqa: E402
 from impact.timedomain.pool import run_in_pool  # noqa: E402
 from modalid.data import Properties, RacketModel  # noqa: E402
@@ -36,45 +34,11 @@ def racket_file(tmp_path_factory):
     return path
 
 
-def _children_then_kill(cmd, sig, n_children=2, timeout_s=60.0):
-    """Start ``cmd``, wait for its worker processes, send ``sig``; return the workers left alive after 5 s."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    parent = psutil.Process(proc.pid)
-    kids = []
-    try:
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < timeout_s and proc.poll() is None:
-            kids = parent.children(recursive=True)
-            if len(kids) >= n_children:
-                break
-            time.sleep(0.02)
-        assert len(kids) >= n_children, "the workers never started"
-        os.kill(proc.pid, sig)
-        proc.wait(timeout=30)
-        deadline = time.monotonic() + 5.0
-        alive = kids
-        while time.monotonic() < deadline:
-            alive = [k for k in kids if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
-            if not alive:
-                break
-            time.sleep(0.05)
-        return alive
-    finally:
-        for k in kids:                          # never leave a process behind, whatever happened
-            try:
-                k.kill()
-            except psutil.NoSuchProcess:
-                pass
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-
-
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_killing_impact_predict_leaves_no_worker(racket_file, tmp_path, sig):
     cmd = [str(IMPACT), "predict", str(racket_file), "--method", "timedomain", "--grid-step-m", "0.002",
            "-o", str(tmp_path / "p.csv")]
-    alive = _children_then_kill(cmd, sig)
+    alive = children_then_kill(cmd, sig)
     assert alive == []
     assert not list(tmp_path.glob(".p.csv.*"))      # no temporary output left beside it
 
@@ -89,7 +53,7 @@ def test_watchdog_alone_ends_the_workers(tmp_path):
         modalid.workers._parent_death_signal = lambda: False      # the portable path only
         pool.run_in_pool(time.sleep, [60, 60], 2)
     """))
-    alive = _children_then_kill([sys.executable, str(script)], signal.SIGKILL)
+    alive = children_then_kill([sys.executable, str(script)], signal.SIGKILL)
     assert alive == []
 
 
@@ -125,6 +89,6 @@ def test_killing_impact_sweep_leaves_no_dask_worker(racket_file, tmp_path):
     spec.write_text(f'racket = "{racket_file}"\nmethod = "timedomain"\npoints = 0.002\nchunk_rows = 500\n'
                     '[conditions]\nball_speed_m_per_s = [10.0, 20.0, 30.0, 40.0]\n')
     cmd = [str(IMPACT), "sweep", str(spec), "-o", str(tmp_path / "r.parquet"), "--workers", "1"]
-    alive = _children_then_kill(cmd, signal.SIGKILL, n_children=2)   # the resource tracker and the worker
+    alive = children_then_kill(cmd, signal.SIGKILL, n_children=2)   # the resource tracker and the worker
     assert alive == []
     assert not (tmp_path / "r.parquet").exists()
