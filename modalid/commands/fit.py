@@ -103,11 +103,8 @@ def _fit(args, helper):
     from modalid.identify.runs import identify_runs
     from modalid.model.file import write_model
 
-    if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
-        from modalid.errors import InputError
-        raise InputError(f"needs at least 2 replicas, got {args.bootstrap}", place="option --bootstrap")
+    boot_settings = BootstrapSettings.from_command_line(args)      # --bootstrap N: 2 or more
     settings = FitSettings.from_args(args)
-    boot_settings = BootstrapSettings.from_args(args)
     sets = load_runs(args.frf, args.points, settings.flip_response_sign)
     files = " + ".join(args.frf)
     unflipped = settings.replace(flip_response_sign=False)        # load_runs flipped the sets

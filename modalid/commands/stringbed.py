@@ -66,10 +66,8 @@ def _run(args, helper):
     from modalid.model.file import write_model
     from modalid.outputs import OutputSet
 
-    if args.bootstrap is not None and args.bootstrap < 2:    # the command line has no "0: none"
-        raise InputError(f"needs at least 2 replicas, got {args.bootstrap}", place="option --bootstrap")
+    boot_settings = BootstrapSettings.from_command_line(args)      # --bootstrap N: 2 or more
     settings = StringBedSettings.from_args(args)
-    boot_settings = BootstrapSettings.from_args(args)
     ball = Ball(mass_kg=settings.ball_mass_kg)
     if args.default:
         _refuse_default_mix(args)

@@ -56,3 +56,12 @@ class BootstrapSettings(Settings, section="bootstrap"):
 
     def __bool__(self) -> bool:
         return self.replicas > 0
+
+    @classmethod
+    def from_command_line(cls, args) -> "BootstrapSettings":
+        """:meth:`from_args` of ``fit`` and ``stringbed``, whose ``--bootstrap N`` has no "0: none" (a
+        campaign's ``[bootstrap] replicas = 0`` has): N below 2 is refused naming the option."""
+        n = getattr(args, cls.spec("replicas").dest, None)
+        if n is not None and n < 2:
+            raise InputError(f"needs at least 2 replicas, got {n}", place="option --bootstrap")
+        return cls.from_args(args)

@@ -227,6 +227,8 @@ def test_small_negative_load_cell_reading_is_accepted(tmp_path):
     ([COR, "--ball-mass-kg", "nan"], "--ball-mass-kg"),
     ([COR, "--law-source", "static"], "needs static ball_on_strings points"),
     ([COR, "--e-bg-model", "quadratic"], "invalid choice"),
+    ([COR, "--bootstrap", "1"], "option --bootstrap: needs at least 2 replicas, got 1"),
+    ([COR, "--bootstrap", "0"], "option --bootstrap: needs at least 2 replicas, got 0"),
 ])
 def test_bad_arguments_are_refused(tmp_path, capsys, argv, words):
     out = tmp_path / "sb.h5"
