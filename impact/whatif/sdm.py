@@ -158,18 +158,18 @@ def extrapolated(modal, xy_m) -> np.ndarray:
     return shape_field(modal).extrapolated(xy_m)
 
 
-def shapes_at_points(modal, props, xy_m, *, warn=True) -> np.ndarray:
+def shapes_at_points(modal, props, xy_m, *, warn=True, field=None) -> np.ndarray:
     """Flexible mode shapes at the masses' points (n, 2) [m] -> (n, n_modes) [1/sqrt(kg)].
 
     The one shape field of the predictions (:class:`impact.shapes.ShapeField`): the face
     spline inside the face points, the spline through every model point (face and frame) at
     the rim, along the long axis on the shaft and handle.  A point outside the model points
     (:func:`extrapolated`) gives a PhysicsWarning: extrapolated shapes can be far off
-    (docs/whatif.rst measures it).
+    (docs/whatif.rst measures it).  ``field``: the model's field when the caller has built it.
     """
 
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-    field = shape_field(modal)
+    field = shape_field(modal) if field is None else field
     out = field(xy)
     if warn:
         near = field.nearest_m(xy)
@@ -219,9 +219,11 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
         return Modification(modal, np.arange(n), np.zeros(n), N_RIGID + n, f_max, np.zeros(n), np.zeros(n))
     mk = np.array([m.mass_kg for m in masses])
     xy = np.array([[m.x_m, m.y_m] for m in masses])
-    phi_m = shapes_at_points(modal, props, xy, warn=warn)
+    field = shape_field(modal)                   # one field for the shapes at the masses and the residual
+    phi_m = shapes_at_points(modal, props, xy, warn=warn, field=field)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    psi, at_points, stiffness = modification_basis(modal, props, xy, phi_m, residual=residual, mass_kg=mk)
+    psi, at_points, stiffness = modification_basis(modal, props, xy, phi_m, residual=residual, mass_kg=mk,
+                                                   field=field)
     solved = [_solve(psi, mk, omega, n, stiffness, k) for k in (1.0, 1.0 / RESIDUAL_FACTOR, RESIDUAL_FACTOR)]
     omega_new, vec = solved[0]
     damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega,
@@ -246,7 +248,7 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec)
 
 
-def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None):
+def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None, field=None):
     """The modification's basis at the masses and at the model points, and its pseudo-coordinates' stiffness.
 
     The rigid-body modes (:func:`rigid_shapes`), the N identified modes and r static
@@ -257,7 +259,8 @@ def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True,
     c_j = 1 / sqrt(u_j^T diag(m) u_j) so that its block of the mass matrix is 1 and the eigenproblem
     stays well conditioned however small R is.  An s_j below :data:`RESIDUAL_RANK_RTOL` of the largest,
     or one whose frequency change m s_j omega_N^2 is below :data:`RESIDUAL_MIN_EFFECT`, is dropped;
-    ``residual=False``: none.
+    ``residual=False``: none.  ``mass_kg``: the masses (default 1 kg each); ``field``: the model's
+    :class:`impact.shapes.ShapeField` when the caller has built it.
 
     Returns
     -------
@@ -266,10 +269,11 @@ def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True,
     stiffness : ndarray (r,)                   of the pseudo-coordinates [1/s^2]
     """
     xy = np.asarray(xy_m, float).reshape(-1, 2)
-    phi_m = shapes_at_points(modal, props, xy, warn=False) if phi_at_masses is None else phi_at_masses
+    field = shape_field(modal) if field is None else field
+    phi_m = shapes_at_points(modal, props, xy, warn=False, field=field) if phi_at_masses is None else phi_at_masses
     mk = np.ones(len(xy)) if mass_kg is None else np.asarray(mass_kg, float)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    r_mm, r_pm = residual_flexibility(shape_field(modal), modal.point_xy_m, omega, xy)
+    r_mm, r_pm = residual_flexibility(field, modal.point_xy_m, omega, xy)
     s, vecs = np.linalg.eigh(0.5 * (r_mm + r_mm.T))
     m_dir = (vecs ** 2 * mk[:, None]).sum(axis=0)                     # u_j^T diag(m) u_j [kg]
     keep = np.zeros(s.size, bool)
