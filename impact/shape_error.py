@@ -148,7 +148,10 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     field over ALL its points, face and frame (each point left out of the field in turn),
     growing with the distance to the nearest point of all of them.  The misses are calibrated
     apart for the head (face and rim points) and for the shaft and handle line (its points),
-    blended as the field blends them (:meth:`impact.shapes.ShapeField.axis_weight`).
+    blended as the field blends them (:meth:`impact.shapes.ShapeField.axis_weight`).  The points are
+    those the field uses (measured, and any mirror images: :mod:`impact.mirror`), a point left out
+    with its image; the refits are of the field without its twist trend, whose misses at the points
+    are nearly nil for a torsion mode and would not show the error between them (docs/shapes.rst).
 
     Parameters
     ----------
@@ -167,12 +170,14 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     face = np.asarray(face_mask, bool).reshape(-1)
     q = np.asarray(query_xy_m, float).reshape(-1, 2)
     field = ShapeField(xy, phi, face)
+    # the points the field uses: the measured ones and any mirror images of them (impact.mirror)
+    xy, phi, face, partner = field.point_xy_m, field.used_shape, field.used_face_mask, _partners(field)
     inner = field.inner_mask
     sig = interpolation_sigma(xy[inner], phi[inner], q)
     w = field.weight(q)
     if not np.any(w > 0) or xy.shape[0] < 4:
         return sig
-    idx, r, d = _field_leave_one_out(xy, phi, face)
+    idx, r, d = _field_leave_one_out(xy, phi, face, partner)
     h = spacing(xy)
     ratio = r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT)
     shaft = field.shaft_mask[idx]
@@ -187,20 +192,37 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     return (1.0 - w)[:, None] * sig + w[:, None] * outer
 
 
-def _field_leave_one_out(xy, phi, face):
+def _partners(field) -> np.ndarray:
+    """For each point the field uses, the index of its mirror-image partner (the measured source of an
+    image, the image of a source), -1 for none: the two are left out together."""
+    src = field.mirror_source
+    out = np.full(src.size, -1)
+    img = np.flatnonzero(src >= 0)
+    out[img] = src[img]
+    out[src[img]] = img
+    return out
+
+
+def _field_leave_one_out(xy, phi, face, partner=None):
     """(indices (n_used,), leave-one-out misses (n_used, m) of the whole field, nearest-point distances
-    (n_used,) [m])."""
+    (n_used,) [m]).  A point is left out with its mirror-image partner (``partner``, -1: none), which
+    would otherwise give it back by symmetry; the refits add no images of their own."""
     n = xy.shape[0]
+    partner = np.full(n, -1) if partner is None else np.asarray(partner, int)
     dist = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
     np.fill_diagonal(dist, np.inf)
+    has = np.flatnonzero(partner >= 0)
+    dist[has, partner[has]] = np.inf                   # the nearest of the points kept
     idx = np.arange(n) if n <= MAX_LOO_POINTS else np.unique(np.linspace(0, n - 1, MAX_LOO_POINTS).round().astype(int))
     keep_any = []
     r = []
     for i in idx:
         keep = np.arange(n) != i
+        if partner[i] >= 0:
+            keep[partner[i]] = False
         if not face[keep].any():
             continue
-        r.append(phi[i] - ShapeField(xy[keep], phi[keep], face[keep])(xy[i:i + 1])[0])
+        r.append(phi[i] - ShapeField(xy[keep], phi[keep], face[keep], mirror=False, twist_trend=False)(xy[i:i + 1])[0])
         keep_any.append(i)
     used = np.array(keep_any, int)
     return used, np.array(r).reshape(len(used), phi.shape[1]), dist[used].min(axis=1)

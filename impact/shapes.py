@@ -15,7 +15,11 @@ fields reproduced exactly) and a blend between them:
 
 * F, through the face points -- the interpolant the predictions have always used
   on the strings;
-* G, through ALL the measured points, face and frame.
+* G, through ALL the measured points, face and frame, its polynomial tail holding also
+  a twist y theta(x) whose rate theta varies along x (a polynomial of degree
+  :data:`TWIST_TREND_DEGREE`): the head's cross-sections turn nearly rigidly in its low
+  modes, and the thin plate's energy would otherwise flatten the twist towards a rim
+  point (docs/shapes.rst measures it).
 
 With delta(x) the distance from x to the convex hull of the face points and
 w = s(delta / t), s(u) = 6u^5 - 15u^4 + 10u^3 on [0, 1] (0 below, 1 above; C^2),
@@ -44,6 +48,14 @@ shaft is what G is on a line of points, to the polyharmonic kernel.  The thin
 plate reproduces the rigid-like tilt of the head and the linear variation across
 it of a torsion mode exactly, at the rim as inside.
 
+Mirror images.  A racket is symmetric about its long axis, so each mode is even or
+odd across it; where a measured point off the axis has no measured point near its
+mirror image (frame points on one side of the head only), the field adds the image
+with the value of the mode's parity, when every mode passes the parity test on the
+points measured on both sides (:mod:`impact.mirror`).  The images are points the
+field uses: it is exact at them as at the measured points, and they count for the
+extrapolation flag below.
+
 Extrapolation.  A point farther than :data:`EXTRAPOLATION_M` from every measured
 point the field uses, or outside their convex hull by more than
 :data:`HULL_TOLERANCE_M`, has extrapolated shapes (:meth:`ShapeField.extrapolated`):
@@ -61,6 +73,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from impact import mirror as _mirror
 from modalid.errors import InputError, PhysicsWarning
 
 #: taper length of the hand-over from the face spline to the spline through all points [m]
@@ -74,6 +87,13 @@ EXTRAPOLATION_M = 0.05
 HULL_TOLERANCE_M = 0.01
 #: points within this of the long axis (|y|) are on it: the shaft and handle line [m]
 AXIS_BAND_M = 1e-4
+
+
+#: the spline through all the head's points carries a twist y theta(x), theta a polynomial of this degree
+#: in x, in its tail (module doc; measured in docs/shapes.rst)
+TWIST_TREND_DEGREE = 4
+#: the tail's monomials at the points (scaled coordinates) must have a condition number below this
+TREND_CONDITION_MAX = 1e8
 
 
 #: the most face points the shapes are interpolated from (a thin-plate spline is an n x n dense solve)
@@ -98,20 +118,24 @@ class _Polyharmonic:
 
     (Duchon 1977; Wahba, *Spline Models for Observational Data*, 1990, ch. 2).  The
     monomials are taken in coordinates shifted to the centre of the points and scaled
-    by their half-range, as SciPy does, for the conditioning.
+    by their half-range, as SciPy does, for the conditioning.  ``twist_degree`` d > 0 adds
+    y x^k, k = 1 .. d, to the tail P (a twist whose rate varies along x, unpenalised:
+    :class:`ShapeField`); the system is solvable when P has full column rank on the points.
     """
 
-    def __init__(self, x, values, kernel):
+    def __init__(self, x, values, kernel, twist_degree=0):
         self._x = np.asarray(x, dtype=float)
         self._kernel = kernel
+        self._twist = int(twist_degree) if self._x.shape[1] == 2 else 0
         lo, hi = self._x.min(axis=0), self._x.max(axis=0)
         self._shift = (lo + hi) / 2
         scale = (hi - lo) / 2
         self._scale = np.where(scale > 0, scale, 1.0)
-        n, p = len(self._x), self._x.shape[1] + 1
+        poly = self._poly(self._x)
+        n, p = len(self._x), poly.shape[1]
         a = np.zeros((n + p, n + p))
         a[:n, :n] = self._phi(self._x)
-        a[:n, n:] = self._poly(self._x)
+        a[:n, n:] = poly
         a[n:, :n] = a[:n, n:].T
         f = np.asarray(values, dtype=float).reshape(n, -1)
         rhs = np.zeros((n + p, f.shape[1]))
@@ -120,7 +144,11 @@ class _Polyharmonic:
         self._w, self._c = coef[:n], coef[n:]
 
     def _poly(self, x):
-        return np.column_stack([np.ones(len(x)), (x - self._shift) / self._scale])
+        u = (x - self._shift) / self._scale
+        cols = [np.ones(len(x)), u]
+        if self._twist:                                   # y x^k, k = 1 .. twist_degree (FaceShapes)
+            cols.append(u[:, 1:2] * u[:, 0:1] ** np.arange(1, self._twist + 1))
+        return np.column_stack(cols)
 
     def _phi(self, x):
         r2 = np.zeros((len(x), len(self._x)))
@@ -153,12 +181,15 @@ class FaceShapes:
         Face point coordinates [m].
     mode_shape : array_like (n_face, n_modes)
         phi at those points [1/sqrt(kg)].
+    twist_degree : int
+        Add y x^k, k = 1 .. twist_degree, to the spline's polynomial tail (at most: fewer where the
+        points cannot carry them, :func:`twist_trend_degree`); 0, the face spline: none.
 
     Call it with points (n, 2) [m] to get phi (n, n_modes).  See the module
     docstring for the method and its degenerate cases.
     """
 
-    def __init__(self, point_xy_m, mode_shape):
+    def __init__(self, point_xy_m, mode_shape, *, twist_degree=0):
         xy = np.asarray(point_xy_m, dtype=float).reshape(-1, 2)
         if xy.shape[0] == 0:
             raise InputError("the modal model has no face points to interpolate the mode shapes from",
@@ -183,7 +214,7 @@ class FaceShapes:
             self._dir = vt[0]
             if len(xy) >= 3 and sv[1] > 1e-6 * sv[0]:
                 self._mode = "tps"
-                self._rbf = _Polyharmonic(xy, phi, "thin_plate_spline")
+                self._rbf = _Polyharmonic(xy, phi, "thin_plate_spline", twist_trend_degree(xy, twist_degree))
             else:
                 self._mode = "line"
                 s = (xy - c) @ self._dir
@@ -203,6 +234,20 @@ class FaceShapes:
             return self._rbf(xy)
         s = (xy - self._centre) @ self._dir
         return self._rbf(s[:, None])
+
+
+def twist_trend_degree(xy, degree) -> int:
+    """The highest d <= ``degree`` for which the tail [1, x, y, y x, ..., y x^d] has full column rank on the
+    points (n, 2), with a condition number below :data:`TREND_CONDITION_MAX` (scaled coordinates)."""
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    half = np.where(hi > lo, (hi - lo) / 2, 1.0)
+    u = (xy - (lo + hi) / 2) / half
+    for d in range(int(degree), 0, -1):
+        p = np.column_stack([np.ones(len(xy)), u, u[:, 1:2] * u[:, 0:1] ** np.arange(1, d + 1)])
+        if len(xy) > p.shape[1] and np.linalg.cond(p) < TREND_CONDITION_MAX:
+            return d
+    return 0
 
 
 def convex_hull(xy) -> np.ndarray:
@@ -296,18 +341,43 @@ class ShapeField:
         The shapes there (any m columns: modes, or modes x replicas) [1/sqrt(kg)].
     face_mask : array_like of bool (n_points,)
         True for the points on the face (the strings); at least one.
+    mirror : bool
+        Add the mirror images across the long axis of the measured points that lack one, when every
+        column is even or odd there (:mod:`impact.mirror`); False: the measured points alone.
+    parity : array_like of int (m,), optional
+        The columns' parities (+1 even, -1 odd, 0 none clear) when the caller knows them (replicas take
+        their modes'); default: decided from the columns (:func:`impact.mirror.parity`).
+    twist_trend : bool
+        The twist trend in the tail of the spline through all the points (module doc); False: the
+        linear tail alone (the shape-error estimate's leave-one-out refits, :mod:`impact.shape_error`).
 
-    Call it with points (n, 2) [m] to get (n, m).  The field is linear in the shapes
-    (each column is interpolated on its own with the same weights).
+    Call it with points (n, 2) [m] to get (n, m).  For given parities the field is linear in
+    the shapes (each column is interpolated on its own with the same weights).
     """
 
-    def __init__(self, point_xy_m, mode_shape, face_mask):
+    def __init__(self, point_xy_m, mode_shape, face_mask, *, mirror=True, parity=None, twist_trend=True):
         xy = np.asarray(point_xy_m, float).reshape(-1, 2)
         phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
         face = np.asarray(face_mask, bool).reshape(-1)
         if not face.any():
             raise InputError("no point of /modal is on the face (region 'face'), so the mode shapes cannot be "
                              "interpolated", place="group /modal")
+        #: for each point the field uses, the measured point it is the mirror image of (-1: measured itself)
+        self.mirror_source = np.full(len(xy), -1)
+        #: each column's parity across the long axis, +1 even, -1 odd, 0 none clear (impact.mirror.parity);
+        #: None where it was not needed (no measured point lacks its image, or ``mirror=False``)
+        self.parity = None
+        if mirror and mirror_images_lacking(xy):
+            par = (_mirror.parity(xy, phi, ShapeField(xy, phi, face, mirror=False), AXIS_BAND_M)
+                   if parity is None else np.asarray(parity, int))
+            self.parity = par
+            add = _mirror.images(xy, phi, face, par, AXIS_BAND_M)
+            if add is not None:
+                xy, phi = np.vstack([xy, add[0]]), np.vstack([phi, add[1]])
+                face = np.concatenate([face, add[2]])
+                self.mirror_source = np.concatenate([self.mirror_source, add[3]])
+        #: the shapes at the points the field uses (the measured ones, then any mirror images) and their face mask
+        self.used_shape, self.used_face_mask = phi, face
         self._xy, self.n_modes = xy, phi.shape[1]
         self._hull = _Hull(xy[face])
         d = self._hull.distance(xy)
@@ -333,7 +403,12 @@ class ShapeField:
                 self.axis_end_m = end
             else:
                 head = np.ones(len(xy), bool)
-            self._all = FaceShapes(xy[head], phi[head])
+            self._all = FaceShapes(xy[head], phi[head], twist_degree=TWIST_TREND_DEGREE if twist_trend else 0)
+
+    @property
+    def mirrored_mask(self) -> np.ndarray:
+        """True for the points the field uses that are mirror images of measured points (:mod:`impact.mirror`)."""
+        return self.mirror_source >= 0
 
     @property
     def method(self) -> str:
@@ -342,7 +417,7 @@ class ShapeField:
 
     @property
     def point_xy_m(self) -> np.ndarray:
-        """The measured points the field uses (n_points, 2) [m]."""
+        """The points the field uses (n_used, 2) [m]: the measured ones, then any mirror images of them."""
         return self._xy
 
     def weight(self, xy_m) -> np.ndarray:
@@ -397,6 +472,11 @@ class ShapeField:
         if hull.degenerate:           # points on a line: the distance alone
             return far
         return far | (hull.distance(q) > HULL_TOLERANCE_M)
+
+
+def mirror_images_lacking(point_xy_m) -> bool:
+    """True when a measured point off the long axis has no measured point near its mirror image."""
+    return bool(_mirror.pairs(point_xy_m, AXIS_BAND_M)[1].any())
 
 
 def shape_field(modal) -> ShapeField:

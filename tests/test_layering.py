@@ -38,7 +38,7 @@ FLOORS = [
                           "modalid.__main__"]),
     ("impact physics", ["impact.conditions", "impact.defaults", "impact.result", "impact.racket", "impact.points",
                         "impact.io", "impact.contact", "impact.massprops", "impact.swing", "impact.restitution",
-                        "impact.vibration", "impact.stability", "impact.shape_error", "impact.shapes",
+                        "impact.vibration", "impact.stability", "impact.shape_error", "impact.shapes", "impact.mirror",
                         "impact.invariants"]),
     ("impact methods", ["impact.approximate", "impact.timedomain", "impact.timedomain.*"]),
     ("impact chain", ["impact.chain", "impact.methods"]),

@@ -167,7 +167,10 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
             freq = inputs.frequency_hz
         m, mask = modal.n_modes, modal.face_mask
         stack = np.moveaxis(phi_all, 0, 1).reshape(n_pts, R * m)    # (n_points, R m): linear in the shapes
-        phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask)(xy_on)
+        # the replicas take the nominal modes' parities (impact.mirror): one set of mirror images for all
+        par = ShapeField(modal.point_xy_m, np.asarray(modal.mode_shape), modal.face_mask).parity
+        phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask,
+                           parity=None if par is None else np.tile(par, R))(xy_on)
         phi_j = np.moveaxis(phi_j.reshape(len(xy_on), R, m), 1, 0)             # (R, n_on, m)
         if shape_interpolation:                     # the error between the measured points (impact.shape_error)
             sig = shape_error.field_sigma(modal.point_xy_m, np.asarray(modal.mode_shape), modal.face_mask, xy_on)

@@ -115,7 +115,7 @@ def test_predictions_near_the_rim_follow_the_truths_shapes(rim_models):
 def test_the_shape_error_estimate_follows_the_same_points(rim_models):
     """field_sigma: zero at every measured point, face or frame; between the last face points and the rim
     the true error of the field lies within 2 sigma at >= 90 % of the points (96-100 % measured), sigma's
-    RMS 1.8-5.5 times the error's (conservative: docs/uncertainty.rst)."""
+    RMS 1.9-7.4 times the error's (conservative: docs/uncertainty.rst)."""
     from impact.shape_error import field_sigma
     for folder, (tr, model) in rim_models.items():
         m, props = model.modal, model.properties
@@ -127,7 +127,7 @@ def test_the_shape_error_estimate_follows_the_same_points(rim_models):
         err = np.abs(ShapeField(m.point_xy_m, phi, m.face_mask)(ring) - tr.mode_shapes(ring[:, 0], ring[:, 1])[:, :5])
         sig = field_sigma(m.point_xy_m, phi, m.face_mask, ring)
         assert np.all((err <= 2 * sig).mean(axis=0) >= 0.9), (folder, (err <= 2 * sig).mean(axis=0))
-        assert np.all(np.sqrt((sig ** 2).mean(0)) < 7 * np.sqrt((err ** 2).mean(0))), folder
+        assert np.all(np.sqrt((sig ** 2).mean(0)) < 8 * np.sqrt((err ** 2).mean(0))), folder
 
 
 # --------------------------------------------------------------------------- lead tape against the FE truth
@@ -136,8 +136,8 @@ PLACES = ("12 o'clock", "3 and 9 o'clock", "10 and 2 o'clock", "throat", "handle
           "12 + throat + handle")
 #: the largest error of the first five modes measured at 15 g on the rackets of whatif_truth.VARIANTS
 #: (docs/whatif.rst), with a margin for the other rackets and masses tried here
-TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.008, "10 and 2 o'clock": 0.003, "throat": 0.003,
-             "handle": 0.003, "12 + 3 and 9": 0.005, "12 + throat + handle": 0.003}
+TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.004, "10 and 2 o'clock": 0.003, "throat": 0.003,
+             "handle": 0.003, "12 + 3 and 9": 0.004, "12 + throat + handle": 0.003}
 
 
 @pytest.mark.parametrize("place", PLACES)
@@ -160,17 +160,18 @@ def test_lead_tape_at_every_place_against_the_fe_truth(rim_models, place, grams)
 @pytest.mark.parametrize("variant", sorted(wt.VARIANTS))
 def test_done_when_tip_three_nine_throat_on_rackets_not_in_sample_data(variant):
     """5-15 g at the tip and at the throat: the first five modes within 0.3 % of the FE truth, MAC > 0.98;
-    at 3 and 9 o'clock within 0.3 % up to 5 g (above, torsion's truncation and the shape 2 mm inside the
-    measured rim points: docs/whatif.rst), and with the tape on the measured rim points within 0.35 % to 15 g."""
+    at 3 and 9 o'clock within 0.3 % up to 10 g, and within 0.35 % to 15 g, 2 mm inside the measured rim points
+    and on them (0.31-0.32 % measured on the worst racket: the estimated residual, docs/whatif.rst)."""
     folder, changes = wt.VARIANTS[variant]
     s = wt.spec(folder, **changes)
     model = wt.wide_model(folder, wt.solve(s), "rim")
-    for place, grams in (("12 o'clock", (5.0, 15.0)), ("throat", (5.0, 15.0)), ("3 and 9 o'clock", (5.0,))):
+    for place, grams in (("12 o'clock", (5.0, 15.0)), ("throat", (5.0, 15.0)), ("3 and 9 o'clock", (5.0, 10.0, 15.0))):
         for g in grams:
             masses = [(w * g * 1e-3, x, y) for w, x, y in wt.lead_places(folder)[place]]
             new, _ = _quiet_edits(model, masses)
             e = wt.paired_errors(new.modal, wt.solve(s, masses))
-            assert np.all(np.abs(e[:, 0]) < 0.003) and np.all(e[:, 1] > 0.98), (variant, place, g, e)
+            tol = 0.0035 if g > 10.0 else 0.003
+            assert np.all(np.abs(e[:, 0]) < tol) and np.all(e[:, 1] > 0.98), (variant, place, g, e)
     xc, _, bf, _, _ = wt.frame_geometry(folder)
     for g in (5.0, 10.0, 15.0):
         masses = [(g * 5e-4, xc, bf), (g * 5e-4, xc, -bf)]            # on the rim points at 90 and 270 degrees

@@ -69,13 +69,23 @@ def test_properties_exact(folder):
 
 
 def test_extrapolated_shapes_are_warned_about():
-    """Tape on a side of the rim with no hammer-test point: the user is told the shapes are extrapolated."""
+    """Tape on a side of the rim with no hammer-test point: the measured side's mirror image stands for it
+    when every mode is even or odd across the long axis (impact.mirror); when a mode is neither, the user
+    is told the shapes there are extrapolated."""
+    import dataclasses
     model = wt.identified_model("is10")
     masses = wt.placements("is10")["2 and 10 o'clock, 2 x 4 g"]
-    flags = extrapolated(model.modal, np.array([[m[1], m[2]] for m in masses]))
-    assert flags.tolist() == [False, True]             # the campaign has frame points on +y only there
+    xy = np.array([[m[1], m[2]] for m in masses])
+    # the campaign has frame points on +y only there: the -y piece takes the mirror image of the +y point
+    assert extrapolated(model.modal, xy).tolist() == [False, False]
+    # a mode of no clear parity (an asymmetric racket): the measured points alone, and a warning
+    m = model.modal
+    phi = m.mode_shape.copy()
+    phi[:, 1] += 0.5 * np.abs(phi[:, 1]).max() * (m.point_xy_m[:, 1] > 0)
+    skew = dataclasses.replace(model, modal=dataclasses.replace(m, mode_shape=phi))
+    assert extrapolated(skew.modal, xy).tolist() == [False, True]
     with pytest.warns(PhysicsWarning, match="extrapolated"):
-        apply_edits(model, masses)
+        apply_edits(skew, masses)
 
 
 def test_zero_mass_changes_nothing():

@@ -1,0 +1,171 @@
+"""The racket's symmetry about its long axis (impact.mirror) and the twist trend of the shape field.
+
+Truth: the finite-element rackets of sample_data (their modes are exactly even or odd across the
+long axis: w(x) + y theta(x)) at the sample campaigns' points, whose frame points at 10, 8 and 2
+o'clock lie on one side of the head only.
+"""
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+from tests.support import whatif_truth as wt
+
+from impact.mirror import MIN_PAIRS, pairs
+from impact.shape_error import field_sigma
+from impact.shapes import AXIS_BAND_M, ShapeField, shape_field, twist_trend_degree
+from impact.whatif import apply_edits
+from modalid.errors import PhysicsWarning
+
+pytestmark = pytest.mark.numerics
+
+FLIP = np.array([1.0, -1.0])
+
+
+def _truth_parity(tr, xy, n):
+    a, b = tr.mode_shapes(xy[:, 0], xy[:, 1]), tr.mode_shapes(xy[:, 0], -xy[:, 1])
+    a, b = a[:, :n], b[:, :n]
+    return np.where(((a - b) ** 2).sum(0) > ((a + b) ** 2).sum(0), -1, 1)
+
+
+@pytest.mark.parametrize("folder", wt.FOLDERS)
+@pytest.mark.parametrize("noise", [0.0, 0.02])
+def test_parities_are_the_truths_bending_and_twist(folder, noise):
+    """Each mode of the campaign's model is found even (bending) or odd (twist) as the FE truth's is,
+    also with 2 % seeded noise on every measured value."""
+    tr = wt.truth(folder)
+    m = wt.identified_model(folder, tr).modal
+    rng = np.random.default_rng(11)
+    phi = m.mode_shape * (1 + noise * rng.standard_normal(m.mode_shape.shape))
+    field = ShapeField(m.point_xy_m, phi, m.face_mask)
+    sel = (tr.frequency_hz > wt.gen.RACKETS[folder]["band_hz"][0]) & (tr.frequency_hz < wt.gen.RACKETS[folder]["band_hz"][1])
+    expect = _truth_parity(tr, m.point_xy_m, len(tr.frequency_hz))[sel]
+    assert field.parity is not None
+    np.testing.assert_array_equal(field.parity, expect)
+    assert set(expect) == {-1, 1}                        # both kinds are in every campaign's band
+
+
+def test_images_make_the_field_exactly_even_or_odd():
+    """The sample layout's one-sided frame points get their images; with them the layout is symmetric
+    and so is the field, mode by mode: phi(x, -y) = parity phi(x, y) everywhere (the spline is unique)."""
+    tr = wt.truth("tsl")
+    m = wt.identified_model("tsl", tr).modal
+    field = shape_field(m)
+    lonely = pairs(m.point_xy_m, AXIS_BAND_M)[1]
+    assert lonely.sum() == 3 and not m.face_mask[lonely].any()       # 10, 8 and 2 o'clock on the frame
+    img = field.point_xy_m[field.mirrored_mask]
+    np.testing.assert_array_equal(img, m.point_xy_m[lonely] * FLIP)
+    scale = np.abs(m.mode_shape).max()
+    np.testing.assert_allclose(field(img), m.mode_shape[lonely] * field.parity, atol=1e-9 * scale)
+    rng = np.random.default_rng(2)
+    xc, af, bf, _, _ = wt.frame_geometry("tsl")
+    q = np.column_stack([rng.uniform(xc - af, xc + af, 400), rng.uniform(0.0, bf, 400)])
+    np.testing.assert_allclose(field(q * FLIP), field(q) * field.parity, atol=1e-9 * scale)
+    # and the measured points keep their values
+    np.testing.assert_allclose(field(m.point_xy_m), m.mode_shape, atol=1e-9 * scale)
+
+
+def test_a_mode_of_no_clear_parity_leaves_the_points_as_measured():
+    """An asymmetric racket (one mode mixed across the axis): no images, the field of the measured points."""
+    m = wt.identified_model("is10").modal
+    phi = m.mode_shape.copy()
+    phi[:, 0] += 0.3 * np.abs(phi[:, 0]).max() * (m.point_xy_m[:, 1] > 0)
+    field = ShapeField(m.point_xy_m, phi, m.face_mask)
+    assert field.parity[0] == 0 and not field.mirrored_mask.any()
+    plain = ShapeField(m.point_xy_m, phi, m.face_mask, mirror=False)
+    q = np.array([[0.6, -0.12], [0.5, 0.1], [0.3, 0.0]])
+    np.testing.assert_array_equal(field(q), plain(q))
+
+
+def test_too_few_pairs_decide_nothing():
+    """Points on one side of the axis only (half a face): nothing to check the symmetry on, no images."""
+    m = wt.identified_model("eos120a").modal
+    keep = m.point_xy_m[:, 1] >= 0
+    xy, phi, face = m.point_xy_m[keep], m.mode_shape[keep], m.face_mask[keep]
+    assert pairs(xy, AXIS_BAND_M)[0].sum() < MIN_PAIRS
+    field = ShapeField(xy, phi, face)
+    assert not field.mirrored_mask.any() and not np.any(field.parity)
+
+
+def test_tape_on_the_unmeasured_side_of_the_head():
+    """10 and 2 o'clock on the sample campaigns' points (a frame point at 2 o'clock only), 15 g on the
+    four rackets not in sample_data: the 10 o'clock piece takes the image of the 2 o'clock point -- the
+    first five modes within 0.6 % of the FE truth, MAC > 0.99, no extrapolation warning, the error within
+    the estimate (without the images: 2.5 %, MAC 0.94, warned)."""
+    for name, (folder, changes) in wt.VARIANTS.items():
+        s = wt.spec(folder, **changes)
+        model = wt.wide_model(folder, wt.solve(s), "sample")
+        masses = [(w * 0.015, x, y) for w, x, y in wt.lead_places(folder)["10 and 2 o'clock"]]
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", PhysicsWarning)
+            new, rep = apply_edits(model, masses)
+        e = wt.paired_errors(new.modal, wt.solve(s, masses))
+        assert np.all(np.abs(e[:, 0]) < 0.006) and np.all(e[:, 1] > 0.99), (name, e)
+        mod = rep.modification
+        est = mod.truncation_error[:5] + 2 * mod.shape_error[:5] + 2e-4
+        assert np.all(np.abs(e[:, 0]) <= est), (name, e[:, 0], est)
+
+
+def test_the_shape_error_is_symmetric_and_zero_at_the_images():
+    """field_sigma follows the points the field uses: zero at the images, the same at a point and its mirror
+    image (a point is left out with its image, so the images do not hide the error between the points)."""
+    m = wt.identified_model("wood").modal
+    field = shape_field(m)
+    img = field.point_xy_m[field.mirrored_mask]
+    np.testing.assert_allclose(field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, img), 0.0, atol=1e-12)
+    xc, af, bf, _, _ = wt.frame_geometry("wood")
+    q = np.array([[xc + 0.5 * af, 0.8 * bf], [xc - 0.3 * af, 0.9 * bf], [xc, bf - 0.004]])
+    s1 = field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, q)
+    s2 = field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, q * FLIP)
+    assert np.all(s1 > 0)
+    np.testing.assert_allclose(s2, s1, rtol=1e-9)
+
+
+# --------------------------------------------------------------------------- the twist trend
+
+def test_the_head_field_holds_a_twist_whose_rate_varies_along_x():
+    """A shape y theta(x), theta a quartic in x, is reproduced exactly by the field through the head's
+    points (its tail holds y x^k, k <= 4), between the points and at the rim; the face spline inside the
+    face points is left as it was (linear tail)."""
+    m = wt.identified_model("is10").modal
+    xy = m.point_xy_m
+    xc, af, bf, _, _ = wt.frame_geometry("is10")
+
+    def twist(p):
+        u = (p[:, 0] - xc) / af
+        return (p[:, 1] * (1.0 + 0.8 * u - 1.5 * u ** 2 + 0.6 * u ** 3 + 0.9 * u ** 4))[:, None]
+    field = ShapeField(xy, twist(xy), m.face_mask, mirror=False)
+    q = np.array([[xc, bf - 0.002], [xc + 0.5 * af, 0.85 * bf], [xc - 0.6 * af, -0.7 * bf], [xc + 0.95 * af, 0.01]])
+    assert np.all(field.weight(q) == 1.0)
+    np.testing.assert_allclose(field(q), twist(q), atol=1e-9 * np.abs(twist(xy)).max())
+
+
+def test_the_twist_trend_drops_terms_the_points_cannot_carry():
+    """Off-axis points at two stations along x carry y and y x only: the degree falls to 1; points on a
+    line carry none."""
+    two = np.array([[0.4, 0.05], [0.4, -0.05], [0.5, 0.05], [0.5, -0.05], [0.45, 0.0], [0.3, 0.0], [0.6, 0.0]])
+    assert twist_trend_degree(two, 4) == 1
+    line = np.column_stack([np.linspace(0, 1, 9), np.zeros(9)])
+    assert twist_trend_degree(line, 4) == 0
+    rng = np.random.default_rng(0)
+    spread = rng.uniform(-1, 1, (40, 2))
+    assert twist_trend_degree(spread, 4) == 4
+
+
+def test_mirror_images_only_where_a_point_lacks_one():
+    """A point whose image has a measured point within 10 mm is a pair, not given a second image."""
+    m = wt.identified_model("is10").modal
+    xy = m.point_xy_m.copy()
+    lonely = np.flatnonzero(pairs(xy, AXIS_BAND_M)[1])
+    extra = xy[lonely[:1]] * FLIP + np.array([[0.004, 0.003]])        # 5 mm from one image
+    xy2 = np.vstack([xy, extra])
+    phi2 = np.vstack([m.mode_shape, shape_field(m)(extra)])
+    face2 = np.concatenate([m.face_mask, [False]])
+    field = ShapeField(xy2, phi2, face2)
+    assert field.mirrored_mask.sum() == len(lonely) - 1
+    skew = dataclasses.replace(m, point_xy_m=xy2, mode_shape=phi2, point_id=m.point_id + ("new",),
+                               point_region=m.point_region + ("frame",))
+    assert shape_field(skew).mirrored_mask.sum() == len(lonely) - 1
