@@ -157,6 +157,11 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
         new_f, new_z = mod.modal.natural_frequency_hz, mod.modal.damping_ratio
         base_f, base_z = base_f[mod.base_index], base_z[mod.base_index]
         notes.append(_truncation_note(mod))
+        for m, img in zip([m for m in masses if m.mass_kg > 0], mod.near_image):
+            if img:
+                notes.append(f"note: the mass at ({m.x_m:g}, {m.y_m:g}) m takes its mode shapes from the mirror "
+                             f"image across the long axis of a measured point (every mode is even or odd "
+                             f"there: docs/shapes.rst); measure a frame point there to check")
     elif masses and (model.modal is None or model.modal.n_modes == 0):
         notes.append("note: the model has no /modal group (a rigid frame): only the properties change")
     record = {"edit": "whatif", "add_mass_kg_m_m": [m.as_list() for m in masses],

@@ -127,6 +127,9 @@ class Modification:
     coordinates : ndarray (3 + N + r, n_modes)
         The new modes in the modification's basis (:func:`modification_basis`): 3 rigid-body, N
         identified, r residual pseudo-coordinates; v^T M~ v = I.
+    near_image : ndarray of bool (n_masses,)
+        True for a mass whose nearest point of the shape field is a mirror image of a measured
+        point across the long axis (:mod:`impact.mirror`), not a measured point.
     """
 
     modal: ModalModel | None
@@ -137,6 +140,7 @@ class Modification:
     truncation_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     shape_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     coordinates: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    near_image: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
 
 
 def rigid_shapes(props, xy_m) -> np.ndarray:
@@ -245,7 +249,9 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     trunc = np.max([np.abs(w / omega_new - 1) for w, _ in solved[1:]], axis=0)
     sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
     shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
-    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec)
+    d2 = ((xy[:, None, :] - field.point_xy_m[None, :, :]) ** 2).sum(-1)
+    near_image = field.mirrored_mask[np.argmin(d2, axis=1)]
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image)
 
 
 def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None, field=None):

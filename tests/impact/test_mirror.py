@@ -107,6 +107,10 @@ def test_tape_on_the_unmeasured_side_of_the_head():
         mod = rep.modification
         est = mod.truncation_error[:5] + 2 * mod.shape_error[:5] + 2e-4
         assert np.all(np.abs(e[:, 0]) <= est), (name, e[:, 0], est)
+        # the report says which piece rests on an image (the one at -y)
+        assert mod.near_image.tolist() == [False, True]
+        said = [n for n in rep.lines() if "mirror image" in n]
+        assert len(said) == 1 and f"{masses[1][2]:g}" in said[0], said
 
 
 def test_the_shape_error_is_symmetric_and_zero_at_the_images():
