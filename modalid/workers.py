@@ -62,8 +62,49 @@ def die_with_parent(parent_pid: int) -> None:
     threading.Thread(target=_watchdog, args=(parent_pid,), daemon=True, name="parent-watchdog").start()
 
 
-#: the signals held across the fork of a helper (:class:`Prepared`)
+#: the signals held across the fork of a helper (:class:`Prepared`, :func:`signals_held`)
 _HELD = frozenset({signal.SIGINT, signal.SIGTERM})
+
+
+@contextlib.contextmanager
+def signals_held():
+    """Ctrl-C and SIGTERM held across forks: yields the signal mask to restore in the new processes.
+
+    Inside, the Python handlers of SIGINT and SIGTERM only note a signal (they run in the main
+    thread, between two bytecodes: an exception there could leave a fork half done), and the
+    signals themselves are blocked, so that a handler of the command's cannot run in a process
+    just forked, before it has its own handlers, and carry it back into the command's code (a
+    second command, or a second test session).  A forked process sets its handlers and then
+    the yielded mask (:func:`pool_worker_init`).  On leaving, the mask and handlers are
+    restored and the noted signals delivered to the command's own handlers.  Outside the main
+    thread (where Python cannot set handlers) nothing is held and None is yielded.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield None
+        return
+    noted = []
+    handlers = {sig: signal.signal(sig, lambda signum, frame: noted.append(signum)) for sig in _HELD}
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        yield held
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        for sig, handler in handlers.items():
+            if handler is not None:    # None: a handler not set from Python, which signal() cannot restore
+                signal.signal(sig, handler)
+    for sig in noted:                  # the command's own handlers, now that the forks are known
+        signal.raise_signal(sig)
+
+
+def pool_worker_init(parent_pid: int, mask=None) -> None:
+    """The initializer of a pool's forked worker (:mod:`impact.timedomain.pool`): Ctrl-C and SIGTERM end it
+    (the command ends its pool), the signal mask of the command before :func:`signals_held` is restored,
+    and it dies with the command (:func:`die_with_parent`)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if mask is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    die_with_parent(parent_pid)
 
 
 def _helper_main(prepare, fds, parent: int, held) -> None:
@@ -211,39 +252,27 @@ class Prepared:
             return
         fds = [(*os.pipe(), *os.pipe()) for _ in range(self.processes)]    # (down_r, down_w, up_r, up_w)
         parent = os.getpid()
-        # Ctrl-C and SIGTERM across the fork: their Python handlers only noted (they run in the main thread,
-        # this one), so that no exception can leave the fork half done -- the helper unknown, the signals
-        # blocked -- and the signals themselves blocked, so that a handler of the command's run in the new
-        # process before it is a helper cannot carry it back into the command (a second command, or a second
-        # test session); noted signals are delivered again once the helper is known
-        noted = []
-        handlers = {sig: signal.signal(sig, lambda signum, frame: noted.append(signum)) for sig in _HELD}
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        # Ctrl-C and SIGTERM across the fork (signals_held): no exception can leave the fork half done -- the
+        # helper unknown -- and no handler of the command's can run in the new process before it is a helper;
+        # noted signals are delivered once the helper is known, and end it
         try:
-            try:
-                pid = os.fork()
-            except OSError:                # no process left: the calls run here
-                pid = None
-                for group in fds:
-                    for fd in group:
-                        os.close(fd)
-            if pid == 0:                   # the helper: never returns into the command
-                _helper_main(prepare, fds, parent, held)
-            if pid is not None:
-                for down_r, _, _, up_w in fds:
-                    os.close(down_r)
-                    os.close(up_w)
-                self._pid = pid
-                self._down = [g[1] for g in fds]
-                self._up = [g[2] for g in fds]
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
-            for sig, handler in handlers.items():
-                if handler is not None:    # None: a handler not set from Python, which signal() cannot restore
-                    signal.signal(sig, handler)
-        try:
-            for sig in noted:              # the command's own handlers, now that the helper can be ended
-                signal.raise_signal(sig)
+            with signals_held() as held:
+                try:
+                    pid = os.fork()
+                except OSError:                # no process left: the calls run here
+                    pid = None
+                    for group in fds:
+                        for fd in group:
+                            os.close(fd)
+                if pid == 0:                   # the helper: never returns into the command
+                    _helper_main(prepare, fds, parent, held)
+                if pid is not None:
+                    for down_r, _, _, up_w in fds:
+                        os.close(down_r)
+                        os.close(up_w)
+                    self._pid = pid
+                    self._down = [g[1] for g in fds]
+                    self._up = [g[2] for g in fds]
         except BaseException:
             self.close()
             raise

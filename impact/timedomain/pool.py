@@ -10,7 +10,11 @@ task queue forever (two orphans were measured so).  Here every worker, as it sta
 * asks the Linux kernel for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``),
   and exits at once if the parent is already gone (the race between fork and prctl);
 * runs a watchdog thread that exits the process when its parent process changes (the
-  portable fallback where prctl does not exist, e.g. macOS).
+  portable fallback where prctl does not exist, e.g. macOS);
+* takes SIGINT and SIGTERM at their default (they end it), after the fork was made with them
+  held (:func:`modalid.workers.signals_held`): a signal arriving just after the fork cannot run
+  the command's handler in the worker, raise there before multiprocessing's own guard, and
+  carry the worker back into the command's code as a second command.
 
 Why not Dask here (the engine of ``impact sweep``): a Dask ``LocalCluster`` of two worker
 processes takes 1.5-4 s to start and about 1 s to close on this 2-core machine (measured in
@@ -25,15 +29,18 @@ from __future__ import annotations
 import os
 from concurrent.futures import ProcessPoolExecutor
 
-from modalid.workers import die_with_parent as worker_init     # the initializer of every worker (module doc)
+from modalid.workers import pool_worker_init, signals_held     # the initializer of every worker (module doc)
 
 
-def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A pool of ``workers`` processes (fork where available) that die with this process."""
+def process_pool(workers: int, mask=None) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes (fork where available) that die with this process.
+
+    ``mask``: the signal mask its workers take as they start (:func:`modalid.workers.signals_held`).
+    """
     import multiprocessing as mp
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=worker_init,
-                               initargs=(os.getpid(),))
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=pool_worker_init,
+                               initargs=(os.getpid(), mask))
 
 
 def run_in_pool(fn, args_list, workers: int, on_result=None) -> list:
@@ -44,14 +51,20 @@ def run_in_pool(fn, args_list, workers: int, on_result=None) -> list:
     is shut down before returning either way.
     """
     out = []
-    pool = process_pool(workers)
+    pool = None
     try:
-        for i, r in enumerate(pool.map(fn, args_list)):
+        # the workers are forked as the tasks are submitted: with Ctrl-C and SIGTERM held, so that no handler
+        # of the command's runs in a worker before it is one (and carries the worker back into the command)
+        with signals_held() as mask:
+            pool = process_pool(workers, mask)
+            results = pool.map(fn, args_list)
+        for i, r in enumerate(results):
             out.append(r)
             if on_result is not None:
                 on_result(i, r)
     except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
     return out

@@ -92,3 +92,58 @@ def test_killing_impact_sweep_leaves_no_dask_worker(racket_file, tmp_path):
     alive = children_then_kill(cmd, signal.SIGKILL, n_children=2)   # the resource tracker and the worker
     assert alive == []
     assert not (tmp_path / "r.parquet").exists()
+
+
+def test_a_worker_signalled_as_it_is_forked_never_runs_on_as_the_command(tmp_path):
+    """SIGTERM in a worker right after its fork, where the command's handler turns it into an exception (as
+    modalid.cliutil's does): the worker must die, not raise before multiprocessing's own guard and run the rest
+    of the command a second time.  The fork is patched to signal the new process at once; without the signals
+    held across the fork (modalid.workers.signals_held) the script's last line was printed by a worker too."""
+    import contextlib
+    import os
+    import subprocess
+    script = tmp_path / "parent.py"
+    script.write_text(textwrap.dedent("""
+        import os, signal
+        from concurrent.futures.process import BrokenProcessPool
+        from impact.timedomain.pool import run_in_pool
+
+        class Terminated(Exception):
+            pass
+
+        def handler(signum, frame):
+            raise Terminated
+
+        signal.signal(signal.SIGTERM, handler)
+        real_fork = os.fork
+
+        def fork():
+            pid = real_fork()
+            if pid == 0:
+                os.kill(os.getpid(), signal.SIGTERM)      # the signal lands just after the fork
+            return pid
+        os.fork = fork
+
+        def command():
+            try:
+                return run_in_pool(abs, [-1, -2, -3], 2)
+            except BrokenProcessPool:                     # the workers died: the command's own error
+                return "broken"
+            except Terminated:
+                return "terminated"
+
+        print("result", command(), flush=True)
+        print("the command went on", flush=True)
+    """))
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[3])}
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=tmp_path, start_new_session=True, env=env)
+    try:
+        out, err = proc.communicate(timeout=120)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == 0, err
+    assert out.count("the command went on") == 1, out      # once: no worker came back as the command
+    assert "result broken" in out, out
