@@ -180,6 +180,14 @@ def build_parser(prog: str, description: str, commands: dict[str, tuple[str, str
     return parser
 
 
+def _left_words(session) -> str:
+    """What an interrupted command leaves: the outputs it had completed (all or none of each set), if any."""
+    written = [] if session is None else [str(p) for p in session.written]
+    if not written:
+        return "no partial output is left"
+    return f"{', '.join(written)} had been written, complete; no partial output is left"
+
+
 def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], argv=None,
             translate=None) -> int:
     """Parse ``argv``, run the command, turn every refusal into one line + exit 2.
@@ -205,7 +213,7 @@ def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], a
             ins, outs = _paths_of(args)
             args._positional = [v for d in args._positional_dests for v in
                                 (getattr(args, d) if isinstance(getattr(args, d), list) else [getattr(args, d)])]
-            with inputs.session(inputs=ins, named=[p for p, _ in outs]):
+            with inputs.session(inputs=ins, named=[p for p, _ in outs]) as sess:
                 _check_paths(ins, outs)
                 rc = args._run(args)
         for w in pending:
@@ -230,10 +238,10 @@ def run_cli(prog: str, description: str, commands: dict[str, tuple[str, str]], a
         print(f"{prog}: error: {where + ': ' if where else ''}{text}".replace("\n", " "), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; no partial output is left", file=sys.stderr)
+        print(f"{prog}: interrupted; {_left_words(locals().get('sess'))}", file=sys.stderr)
         return 130
     except Terminated as exc:
-        print(f"{prog}: terminated by signal {exc.signum}; no partial output is left", file=sys.stderr)
+        print(f"{prog}: terminated by signal {exc.signum}; {_left_words(locals().get('sess'))}", file=sys.stderr)
         return 128 + int(exc.signum)
     except MemoryError:
         if debug:

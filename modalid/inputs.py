@@ -56,6 +56,7 @@ class Session:
     inputs: dict = field(default_factory=dict)      # (st_dev, st_ino) -> path as given
     named: set = field(default_factory=set)         # absolute paths of the outputs the user typed
     protect: bool = True                            # False: the library outside a command (every output named)
+    written: list = field(default_factory=list)     # the outputs this run has completed (OutputSet.commit)
 
     def note_input(self, path, st=None) -> None:
         try:

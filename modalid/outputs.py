@@ -571,6 +571,9 @@ class OutputSet:
                     os.replace(tmp, final)
                     _ACTIVE.discard(str(tmp))
                     done.append(given)
+                session = current()
+                if session.protect:             # a command's run: said if it is interrupted later
+                    session.written.extend(done)
                 if reg.ok:
                     reg.data["journal"].pop(f"{_HOST}-{os.getpid()}", None)
                     for _, final, _, _ in pending:

@@ -115,3 +115,32 @@ def test_the_same_warning_from_two_places_is_said_once(tmp_path, capsys, monkeyp
     assert run_cli("prog", "test", {"say": ("fake_warning_command", "warn")}, ["say"]) == 0
     err = capsys.readouterr().err.splitlines()
     assert err == ["prog: warning: racket X: the same words", "prog: warning: racket Y: other words"]
+
+
+@pytest.mark.parametrize("when", ["after", "during"])
+def test_an_interrupted_command_says_which_outputs_it_had_completed(tmp_path, monkeypatch, capsys, when):
+    """Ctrl-C after an output set was written leaves that set, complete, and says so; inside a set, nothing."""
+    import types
+
+    from modalid.cliutil import run_cli
+    from modalid.outputs import OutputSet
+    mod = types.ModuleType("fake_interrupted_command")
+    target = tmp_path / "a.txt"
+
+    def run(args):
+        with OutputSet() as outs:
+            outs.add(target, named=True).write_text("done\n")
+            if when == "during":
+                raise KeyboardInterrupt
+        raise KeyboardInterrupt                       # the command had more to do
+    mod.configure = lambda p: None
+    mod.run = run
+    monkeypatch.setitem(sys.modules, "fake_interrupted_command", mod)
+    assert run_cli("prog", "test", {"go": ("fake_interrupted_command", "go")}, ["go"]) == 130
+    err = capsys.readouterr().err.strip()
+    if when == "after":
+        assert target.read_text() == "done\n"
+        assert err == f"prog: interrupted; {target} had been written, complete; no partial output is left"
+    else:
+        assert not target.exists() and not list(tmp_path.iterdir())
+        assert err == "prog: interrupted; no partial output is left"
