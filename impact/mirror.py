@@ -12,26 +12,31 @@ mirror images the layout lacks.
 
 Method
 ------
-Pairs.  A measured point off the axis whose mirror image has a measured point
-within :data:`MIRROR_MATCH_M` is a pair: its shape is compared with the field
-through the measured points alone at the exact mirror image (interpolated between
-measured points there, not extrapolated).  Points on the axis (|y| <=
-:data:`impact.shapes.AXIS_BAND_M`) are their own images.
+Pairs.  A measured point off the axis (|y| >= :data:`MIRROR_MATCH_M` / 2; nearer, a
+point is within the match distance of its own image and says nothing of the other side)
+whose mirror image has another measured point within :data:`MIRROR_MATCH_M` is in a pair:
+its shape is compared with the field through the measured points alone at the exact mirror
+image (interpolated between measured points there, not extrapolated).  Points on the axis
+(|y| <= :data:`impact.shapes.AXIS_BAND_M`) are their own images.
 
-Parity of each mode (column).  Over the pairs (a = phi(p), b = phi(p'))
-the odd energy O = sum (a - b)^2 and the even energy E = sum (a + b)^2; the mode is
-odd if E <= PARITY_TOL^2 O, even if O <= PARITY_TOL^2 E (the part of the other
-parity is at most :data:`PARITY_TOL` of the mode's at the pairs), else of no clear
-parity.  With fewer than :data:`MIN_PAIRS` pairs off the axis nothing is decided.
+Parity of each mode (column).  Over the pairs (a = phi(p), b = phi(p')) the odd energy
+O = sum (a - b)^2 and the even energy E = sum (a + b)^2, and over the points on the axis
+A = sum (2 phi)^2 (evidence against oddness only: an odd mode vanishes there, an even one
+need not).  The mode is odd if E + A <= PARITY_TOL^2 O, even if O <= PARITY_TOL^2 E (the
+part of the other parity at most :data:`PARITY_TOL` of the mode's at the pairs), both
+(taken even) if it vanishes at the pairs and on the axis, else of no clear parity.  With
+fewer than :data:`MIN_PAIRS` pairs nothing is decided.
 
-Completion.  Only when every mode has a clear parity (a racket whose modes all
-pass the test: symmetric to the measurement's accuracy) is each measured point
-off the axis whose image has no measured point within :data:`MIRROR_MATCH_M`
-given an image, with the value +-phi(p) of its parity.  The field then
-interpolates through the measured points and those images; its extrapolation flag
-counts the images as points used (they are: at the racket's symmetry, as good as
-the parity test).  A racket with one mode of no clear parity (an asymmetric mass,
-a mode mixing bending and twist) keeps the measured points alone.
+Completion.  Only when every mode has a clear parity (a racket whose modes all pass the
+test: symmetric to the measurement's accuracy) is each measured point off the axis whose
+image has no measured point within :data:`MIRROR_GAP_M` given an image, with the value
++-phi(p) of its parity.  (An image between :data:`MIRROR_MATCH_M` and :data:`MIRROR_GAP_M`
+from a measured point is not added: beside a measured value with its own noise it would
+only put a kink in the field.)  The field then interpolates through the measured points and
+those images; its extrapolation flag counts the images as points used (they are: at the
+racket's symmetry, as good as the parity test).  A racket with one mode of no clear parity
+(an asymmetric mass, a mode mixing bending and twist, or a mode measured with noise of about
+a tenth of its amplitude at the pairs) keeps the measured points alone.
 
 References
 ----------
@@ -42,26 +47,34 @@ from __future__ import annotations
 
 import numpy as np
 
-#: a measured point this close to a point's mirror image makes the pair (and the image need not be added) [m]
+#: a measured point this close to a point's mirror image makes the pair [m]
 MIRROR_MATCH_M = 0.01
+#: an image is added only where no measured point lies within this of it [m]
+MIRROR_GAP_M = 0.02
 #: the part of the other parity a mode may have at the pairs, relative RMS [-]
 PARITY_TOL = 0.1
-#: pairs off the axis needed to decide the parities
+#: pairs of measured points across the axis needed to decide the parities
 MIN_PAIRS = 3
 
+FLIP = np.array([1.0, -1.0])
 
-def _nearest(points, q):
+
+def _nearest_other(points, q, same):
+    """Distance from each q to the nearest of ``points``, its own point (``same``: q[i] is points[i]) left out."""
     d2 = ((np.asarray(q)[:, None, :] - np.asarray(points)[None, :, :]) ** 2).sum(-1)
-    return np.sqrt(d2.min(axis=1)) if len(points) else np.full(len(q), np.inf)
+    if same:
+        np.fill_diagonal(d2, np.inf)
+    return np.sqrt(d2.min(axis=1)) if len(points) > int(same) else np.full(len(q), np.inf)
 
 
 def pairs(point_xy_m, axis_band_m) -> tuple[np.ndarray, np.ndarray]:
-    """(paired, lonely) boolean masks over the points: off the axis with a measured point within
-    :data:`MIRROR_MATCH_M` of the mirror image, and off the axis without one."""
+    """(paired, lonely) boolean masks over the points (module doc): off the axis with another measured point
+    within :data:`MIRROR_MATCH_M` of the mirror image, and off the axis with none within :data:`MIRROR_GAP_M`.
+    Points nearer the axis than MIRROR_MATCH_M / 2 (and any between the two distances) are neither."""
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
-    off = np.abs(xy[:, 1]) > axis_band_m
-    near = _nearest(xy, xy * np.array([1.0, -1.0])) <= MIRROR_MATCH_M
-    return off & near, off & ~near
+    off = np.abs(xy[:, 1]) >= max(MIRROR_MATCH_M / 2, axis_band_m)
+    near = _nearest_other(xy, xy * FLIP, same=True)
+    return off & (near <= MIRROR_MATCH_M), off & (near > MIRROR_GAP_M)
 
 
 def parity(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
@@ -73,17 +86,15 @@ def parity(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
     phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
     paired, _ = pairs(xy, axis_band_m)
     out = np.zeros(phi.shape[1], int)
-    if paired.sum() < MIN_PAIRS:
+    if paired.sum() < 2 * MIN_PAIRS:                     # each pair counts both its points
         return out
     a = phi[paired]
-    b = plain_field(xy[paired] * np.array([1.0, -1.0]))
-    on = np.abs(xy[:, 1]) <= axis_band_m                        # their own images
-    a = np.vstack([a, phi[on]])
-    b = np.vstack([b, phi[on]])
+    b = plain_field(xy[paired] * FLIP)
     odd, even = ((a - b) ** 2).sum(axis=0), ((a + b) ** 2).sum(axis=0)
-    out[even <= PARITY_TOL ** 2 * odd] = -1
+    on_axis = ((2 * phi[np.abs(xy[:, 1]) <= axis_band_m]) ** 2).sum(axis=0)
+    out[even + on_axis <= PARITY_TOL ** 2 * odd] = -1
     out[(odd <= PARITY_TOL ** 2 * even) & (out == 0)] = 1
-    out[(odd == 0) & (even == 0)] = 0
+    out[(odd == 0) & (even == 0) & (on_axis == 0)] = 1   # nil at the pairs and on the axis: either; even
     return out
 
 
@@ -101,5 +112,4 @@ def images(point_xy_m, mode_shape, face_mask, parities, axis_band_m):
     if not src.size:
         return None
     phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
-    return (xy[src] * np.array([1.0, -1.0]), phi[src] * par[None, :],
-            np.asarray(face_mask, bool)[src], src)
+    return xy[src] * FLIP, phi[src] * par[None, :], np.asarray(face_mask, bool)[src], src

@@ -64,22 +64,30 @@ def spacing(point_xy_m) -> float:
     return float(np.median(cKDTree(xy).query(xy, k=2)[0][:, 1]))
 
 
-def leave_one_out(point_xy_m, mode_shape) -> tuple[np.ndarray, np.ndarray]:
-    """(r (n_used, m), d (n_used,)): leave-one-out misses [1/sqrt(kg)] and nearest-point distances [m]."""
+def leave_one_out(point_xy_m, mode_shape, partner=None) -> tuple[np.ndarray, np.ndarray]:
+    """(r (n_used, m), d (n_used,)): leave-one-out misses [1/sqrt(kg)] and nearest-point distances [m].
+
+    ``partner`` (n,) int: a point's mirror-image partner (-1: none), left out with it (:func:`field_sigma`).
+    """
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
     n = xy.shape[0]
+    partner = np.full(n, -1) if partner is None else np.asarray(partner, int)
     dist = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
     np.fill_diagonal(dist, np.inf)
+    has = np.flatnonzero(partner >= 0)
+    dist[has, partner[has]] = np.inf                   # the nearest of the points kept
     idx = np.arange(n) if n <= MAX_LOO_POINTS else np.unique(np.linspace(0, n - 1, MAX_LOO_POINTS).round().astype(int))
     r = np.empty((idx.size, phi.shape[1]))
     for j, i in enumerate(idx):
         keep = np.arange(n) != i
+        if partner[i] >= 0:
+            keep[partner[i]] = False
         r[j] = phi[i] - FaceShapes(xy[keep], phi[keep])(xy[i:i + 1])[0]
     return r, dist[idx].min(axis=1)
 
 
-def interpolation_sigma(point_xy_m, mode_shape, query_xy_m) -> np.ndarray:
+def interpolation_sigma(point_xy_m, mode_shape, query_xy_m, partner=None) -> np.ndarray:
     """sigma (n_query, m) [1/sqrt(kg)]: the estimated error of the interpolated shapes at the query points.
 
     Parameters
@@ -87,6 +95,8 @@ def interpolation_sigma(point_xy_m, mode_shape, query_xy_m) -> np.ndarray:
     point_xy_m : array_like (n_face, 2)   measured face points [m]
     mode_shape : array_like (n_face, m)   the shapes there [1/sqrt(kg)]
     query_xy_m : array_like (n, 2)        where the shapes are interpolated [m]
+    partner : array_like of int (n_face,), optional
+        Each point's mirror-image partner among them (-1: none), left out with it.
 
     Returns
     -------
@@ -99,7 +109,7 @@ def interpolation_sigma(point_xy_m, mode_shape, query_xy_m) -> np.ndarray:
     m = np.asarray(mode_shape).reshape(xy.shape[0], -1).shape[1]
     if xy.shape[0] < 4 or q.shape[0] == 0:
         return np.zeros((q.shape[0], m))
-    r, d = leave_one_out(xy, mode_shape)
+    r, d = leave_one_out(xy, mode_shape, partner)
     h = spacing(xy)
     c = np.sqrt(np.mean(r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT), axis=0))          # (m,)
     from scipy.spatial import cKDTree
@@ -173,7 +183,9 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     # the points the field uses: the measured ones and any mirror images of them (impact.mirror)
     xy, phi, face, partner = field.point_xy_m, field.used_shape, field.used_face_mask, _partners(field)
     inner = field.inner_mask
-    sig = interpolation_sigma(xy[inner], phi[inner], q)
+    at = np.full(len(xy), -1)
+    at[inner] = np.arange(int(inner.sum()))               # index among the inner points
+    sig = interpolation_sigma(xy[inner], phi[inner], q, np.where(partner[inner] >= 0, at[partner[inner]], -1))
     w = field.weight(q)
     if not np.any(w > 0) or xy.shape[0] < 4:
         return sig

@@ -120,7 +120,9 @@ class _Polyharmonic:
     monomials are taken in coordinates shifted to the centre of the points and scaled
     by their half-range, as SciPy does, for the conditioning.  ``twist_degree`` d > 0 adds
     y x^k, k = 1 .. d, to the tail P (a twist whose rate varies along x, unpenalised:
-    :class:`ShapeField`); the system is solvable when P has full column rank on the points.
+    :class:`ShapeField`), with x held within the range of the points off the axis (beyond it
+    the twist rate stays the one at the last of them: no polynomial extrapolated along x);
+    the system is solvable when P has full column rank on the points.
     """
 
     def __init__(self, x, values, kernel, twist_degree=0):
@@ -131,6 +133,9 @@ class _Polyharmonic:
         self._shift = (lo + hi) / 2
         scale = (hi - lo) / 2
         self._scale = np.where(scale > 0, scale, 1.0)
+        if self._twist:            # the twist's x held within the points off the axis (no polynomial beyond)
+            u = (self._x[np.abs(self._x[:, 1]) > AXIS_BAND_M, 0] - self._shift[0]) / self._scale[0]
+            self._twist_range = (float(u.min()), float(u.max()))
         poly = self._poly(self._x)
         n, p = len(self._x), poly.shape[1]
         a = np.zeros((n + p, n + p))
@@ -147,7 +152,8 @@ class _Polyharmonic:
         u = (x - self._shift) / self._scale
         cols = [np.ones(len(x)), u]
         if self._twist:                                   # y x^k, k = 1 .. twist_degree (FaceShapes)
-            cols.append(u[:, 1:2] * u[:, 0:1] ** np.arange(1, self._twist + 1))
+            ux = np.clip(u[:, 0:1], *self._twist_range)
+            cols.append(u[:, 1:2] * ux ** np.arange(1, self._twist + 1))
         return np.column_stack(cols)
 
     def _phi(self, x):
@@ -238,12 +244,16 @@ class FaceShapes:
 
 def twist_trend_degree(xy, degree) -> int:
     """The highest d <= ``degree`` for which the tail [1, x, y, y x, ..., y x^d] has full column rank on the
-    points (n, 2), with a condition number below :data:`TREND_CONDITION_MAX` (scaled coordinates)."""
+    points (n, 2), with a condition number below :data:`TREND_CONDITION_MAX` (scaled coordinates), and d at
+    most the number of stations along x of the points off the axis (1 mm apart) less 2: the twist rate is
+    then fitted, not interpolated through the stations."""
     xy = np.asarray(xy, float).reshape(-1, 2)
+    off = np.abs(xy[:, 1]) > AXIS_BAND_M
+    stations = np.unique(np.round(xy[off, 0], 3)).size
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     half = np.where(hi > lo, (hi - lo) / 2, 1.0)
     u = (xy - (lo + hi) / 2) / half
-    for d in range(int(degree), 0, -1):
+    for d in range(min(int(degree), stations - 2), 0, -1):
         p = np.column_stack([np.ones(len(xy)), u, u[:, 1:2] * u[:, 0:1] ** np.arange(1, d + 1)])
         if len(xy) > p.shape[1] and np.linalg.cond(p) < TREND_CONDITION_MAX:
             return d
@@ -403,7 +413,11 @@ class ShapeField:
                 self.axis_end_m = end
             else:
                 head = np.ones(len(xy), bool)
-            self._all = FaceShapes(xy[head], phi[head], twist_degree=TWIST_TREND_DEGREE if twist_trend else 0)
+            # the twist trend only where points off the axis lie beyond the face points (the rim): it is
+            # anchored on them, and G is used beyond the face points only
+            rim = ~inner & (np.abs(xy[:, 1]) > AXIS_BAND_M)
+            trend = TWIST_TREND_DEGREE if twist_trend and rim.any() else 0
+            self._all = FaceShapes(xy[head], phi[head], twist_degree=trend)
 
     @property
     def mirrored_mask(self) -> np.ndarray:
@@ -479,9 +493,16 @@ def mirror_images_lacking(point_xy_m) -> bool:
     return bool(_mirror.pairs(point_xy_m, AXIS_BAND_M)[1].any())
 
 
+#: the extra of a replica's /modal that carries its nominal modes' parities (impact.analysis.uncertainty)
+PARITY_EXTRA = "mode_parity"
+
+
 def shape_field(modal) -> ShapeField:
-    """The :class:`ShapeField` of a :class:`modalid.data.ModalModel` (all its points)."""
-    return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask)
+    """The :class:`ShapeField` of a :class:`modalid.data.ModalModel` (all its points); a bootstrap replica's
+    takes the nominal modes' parities from its extra :data:`PARITY_EXTRA` when it has one."""
+    par = modal.extras.get(PARITY_EXTRA) if modal.extras else None
+    return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask,
+                      parity=None if par is None else np.asarray(par[0], int))
 
 
 #: the flag word of an impact point whose shapes are extrapolated (farther than EXTRAPOLATION_M from every point)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from impact import approximate, shape_error, vibration
-from impact.shapes import ShapeField
+from impact.shapes import PARITY_EXTRA, ShapeField
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
@@ -135,8 +135,12 @@ def _stacked_params(beds, which):
 def _replica_modal(model, inputs: ReplicaInputs, r: int):
     if inputs.frequency_hz is None:
         return model.modal
-    return dataclasses.replace(model.modal, natural_frequency_hz=inputs.frequency_hz[r],
-                               damping_ratio=inputs.damping_ratio[r], mode_shape=inputs.mode_shape[r])
+    m = model.modal
+    # the replica's shape field takes the nominal modes' parities (impact.mirror; impact.shapes.shape_field)
+    par = ShapeField(m.point_xy_m, np.asarray(m.mode_shape), m.face_mask).parity
+    extras = dict(m.extras) if par is None else {**m.extras, PARITY_EXTRA: (np.asarray(par, int), "1")}
+    return dataclasses.replace(m, natural_frequency_hz=inputs.frequency_hz[r],
+                               damping_ratio=inputs.damping_ratio[r], mode_shape=inputs.mode_shape[r], extras=extras)
 
 
 def replica_model(model, inputs: ReplicaInputs, r: int):

@@ -132,8 +132,8 @@ def test_the_shape_error_is_symmetric_and_zero_at_the_images():
 
 def test_the_head_field_holds_a_twist_whose_rate_varies_along_x():
     """A shape y theta(x), theta a quartic in x, is reproduced exactly by the field through the head's
-    points (its tail holds y x^k, k <= 4), between the points and at the rim; the face spline inside the
-    face points is left as it was (linear tail)."""
+    points (its tail holds y x^k, k <= 4), between the points and at the rim, within the stations of the
+    points off the axis; beyond them the twist rate is held (no quartic extrapolated)."""
     m = wt.identified_model("is10").modal
     xy = m.point_xy_m
     xc, af, bf, _, _ = wt.frame_geometry("is10")
@@ -142,16 +142,23 @@ def test_the_head_field_holds_a_twist_whose_rate_varies_along_x():
         u = (p[:, 0] - xc) / af
         return (p[:, 1] * (1.0 + 0.8 * u - 1.5 * u ** 2 + 0.6 * u ** 3 + 0.9 * u ** 4))[:, None]
     field = ShapeField(xy, twist(xy), m.face_mask, mirror=False)
-    q = np.array([[xc, bf - 0.002], [xc + 0.5 * af, 0.85 * bf], [xc - 0.6 * af, -0.7 * bf], [xc + 0.95 * af, 0.01]])
+    off = np.abs(xy[:, 1]) > 1e-4
+    lo, hi = xy[off, 0].min(), xy[off, 0].max()
+    q = np.array([[xc, bf - 0.002], [xc + 0.5 * af, 0.85 * bf], [lo + 0.002, -0.7 * bf], [hi - 0.002, 0.5 * bf]])
     assert np.all(field.weight(q) == 1.0)
     np.testing.assert_allclose(field(q), twist(q), atol=1e-9 * np.abs(twist(xy)).max())
+    # beyond the last station the field is the spline's, its twist rate held: no quartic growing past it
+    beyond = np.array([[hi + 0.03, 0.02]])
+    assert np.abs(field(beyond)[0, 0]) < 2 * np.abs(twist(xy)).max()
 
 
 def test_the_twist_trend_drops_terms_the_points_cannot_carry():
-    """Off-axis points at two stations along x carry y and y x only: the degree falls to 1; points on a
-    line carry none."""
+    """The twist rate is fitted, not interpolated through the stations of the points off the axis: at most
+    their number less 2 (two stations: none, three: y x); points on a line carry none."""
     two = np.array([[0.4, 0.05], [0.4, -0.05], [0.5, 0.05], [0.5, -0.05], [0.45, 0.0], [0.3, 0.0], [0.6, 0.0]])
-    assert twist_trend_degree(two, 4) == 1
+    assert twist_trend_degree(two, 4) == 0
+    three = np.vstack([two, [[0.55, 0.04], [0.55, -0.04]]])
+    assert twist_trend_degree(three, 4) == 1
     line = np.column_stack([np.linspace(0, 1, 9), np.zeros(9)])
     assert twist_trend_degree(line, 4) == 0
     rng = np.random.default_rng(0)
@@ -173,3 +180,73 @@ def test_mirror_images_only_where_a_point_lacks_one():
     skew = dataclasses.replace(m, point_xy_m=xy2, mode_shape=phi2, point_id=m.point_id + ("new",),
                                point_region=m.point_region + ("frame",))
     assert shape_field(skew).mirrored_mask.sum() == len(lonely) - 1
+
+
+def test_points_near_the_axis_are_not_their_own_pairs():
+    """A one-sided layout whose axis points were digitised 0.5 mm off the axis: a point within the match
+    distance of its own image is no pair, so nothing is decided and no image added (an asymmetric mode
+    mixed in would otherwise pass as even)."""
+    tr = wt.truth("tsl")
+    m = wt.identified_model("tsl", tr).modal
+    keep = m.point_xy_m[:, 1] >= 0
+    xy = m.point_xy_m[keep].copy()
+    xy[xy[:, 1] == 0, 1] = 5e-4
+    phi = tr.mode_shapes(xy[:, 0], xy[:, 1])[:, :4]
+    phi[:, 0] += 0.5 * phi[:, 1] * np.abs(phi[:, 0]).max() / np.abs(phi[:, 1]).max()
+    field = ShapeField(xy, phi, m.face_mask[keep])
+    assert not np.any(field.parity) and not field.mirrored_mask.any()
+
+
+@pytest.mark.parametrize("mix, expect", [(0.05, 1), (0.15, 0)])
+def test_evenness_is_judged_at_the_pairs_not_on_the_axis(mix, expect):
+    """A bending mode with a twist mixed in at `mix` of its amplitude at the pairs: even within PARITY_TOL
+    (0.1), of no clear parity above it -- the axis points, where the twist vanishes, do not vouch for it."""
+    tr = wt.truth("is10")
+    m = wt.identified_model("is10", tr).modal
+    f0 = shape_field(m)
+    even, odd = np.flatnonzero(f0.parity == 1)[0], np.flatnonzero(f0.parity == -1)[0]
+    paired = pairs(m.point_xy_m, AXIS_BAND_M)[0]
+    scale = np.sqrt((m.mode_shape[paired, even] ** 2).mean() / (m.mode_shape[paired, odd] ** 2).mean())
+    phi = m.mode_shape.copy()
+    phi[:, even] += mix * scale * m.mode_shape[:, odd]
+    assert ShapeField(m.point_xy_m, phi, m.face_mask).parity[even] == expect
+
+
+def test_a_zero_column_is_even_and_does_not_stop_the_images():
+    m = wt.identified_model("eos120a").modal
+    phi = np.column_stack([m.mode_shape, np.zeros(len(m.point_xy_m))])
+    field = ShapeField(m.point_xy_m, phi, m.face_mask)
+    assert field.parity[-1] == 1 and field.mirrored_mask.sum() == 3
+    np.testing.assert_array_equal(field(field.point_xy_m)[:, -1], 0.0)
+
+
+def test_no_image_beside_a_measured_point():
+    """A point whose image has a measured point 10-20 mm away is neither a pair nor given an image (it would
+    sit beside a measured value with its own noise)."""
+    m = wt.identified_model("tsl").modal
+    xy = m.point_xy_m.copy()
+    i = np.flatnonzero(pairs(xy, AXIS_BAND_M)[1])[0]
+    xy2 = np.vstack([xy, xy[i] * FLIP + np.array([0.012, 0.0])])      # 12 mm from the image
+    phi2 = np.vstack([m.mode_shape, shape_field(m)(xy2[-1:])])
+    face2 = np.concatenate([m.face_mask, [False]])
+    paired, lonely = pairs(xy2, AXIS_BAND_M)
+    assert not paired[i] and not lonely[i] and not lonely[-1]
+    field = ShapeField(xy2, phi2, face2)
+    assert field.mirrored_mask.sum() == 2
+    assert not np.any(np.all(np.isclose(field.point_xy_m, xy[i] * FLIP), axis=1))
+
+
+def test_a_replica_takes_the_nominal_parities():
+    """The per-replica path (impact.analysis.uncertainty.replica_model): each replica's field takes the nominal
+    modes' parities, so a noisy replica keeps the same images."""
+    from impact.shapes import PARITY_EXTRA
+    m = wt.identified_model("wood").modal
+    rng = np.random.default_rng(4)
+    noisy = m.mode_shape + 0.2 * np.abs(m.mode_shape).max(0) * rng.standard_normal(m.mode_shape.shape)
+    alone = ShapeField(m.point_xy_m, noisy, m.face_mask)
+    assert not alone.mirrored_mask.any()                            # too noisy to decide alone
+    nominal = shape_field(m).parity
+    rep = dataclasses.replace(m, mode_shape=noisy, extras={PARITY_EXTRA: (nominal, "1")})
+    field = shape_field(rep)
+    np.testing.assert_array_equal(field.parity, nominal)
+    assert field.mirrored_mask.sum() == 3

@@ -223,7 +223,7 @@ def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None):
 def shape_table(layout="sample"):
     """{place: (face spline, field)}: the largest error of the first five modes at the place, relative to each
     mode's largest measured amplitude, over the four sample rackets (docs/shapes.rst)."""
-    from impact.shapes import FaceShapes, shape_field
+    from impact.shapes import FaceShapes, ShapeField, shape_field
     out = {}
     for folder in FOLDERS:
         tr = truth(folder)
@@ -231,18 +231,24 @@ def shape_table(layout="sample"):
         xc, af, bf, throat, _ = frame_geometry(folder)
         p = properties_dict(folder)
         a, b = p["head_semi_axis_long_m"], p["head_semi_axis_cross_m"]
+        ten = (xc + 0.5 * (af - 0.002), -np.sqrt(0.75) * (bf - 0.002))     # lead_places' 10 o'clock piece
         places = {"12 o'clock": [(xc + a + 0.0064, 0.0)], "between the last face point and the tip": [(xc + a - 0.01, 0.0)],
                   "3 and 9 o'clock": [(xc, b + 0.008), (xc, -b - 0.008)], "handle": [(0.06, 0.0)],
-                  "throat point": [(throat, 0.0)]}
+                  "throat point": [(throat, 0.0)], "10 o'clock (a frame point at 2 only)": [ten],
+                  "10 o'clock, without the mirror images": [ten],
+                  "10 o'clock, without the images and the twist trend": [ten]}
         face = FaceShapes(m.point_xy_m[m.face_mask], m.mode_shape[m.face_mask])
         field = shape_field(m)
+        plain = ShapeField(m.point_xy_m, m.mode_shape, m.face_mask, mirror=False)
+        bare = ShapeField(m.point_xy_m, m.mode_shape, m.face_mask, mirror=False, twist_trend=False)
         scale = np.abs(m.mode_shape).max(axis=0)[:5]
         sel = tr.frequency_hz < WIDE_BAND_HZ
         for name, q in places.items():
             q = np.array(q)
             t = tr.mode_shapes(q[:, 0], q[:, 1])[:, sel][:, :5]
             e_face = float((np.abs(face(q)[:, :5] - t) / scale).max())
-            e_field = float((np.abs(field(q)[:, :5] - t) / scale).max())
+            f = bare if "trend" in name else plain if "without" in name else field
+            e_field = float((np.abs(f(q)[:, :5] - t) / scale).max())
             lo_f, hi_f, lo, hi = out.get(name, (np.inf, 0.0, np.inf, 0.0))
             out[name] = (min(lo_f, e_face), max(hi_f, e_face), min(lo, e_field), max(hi, e_field))
     return out
