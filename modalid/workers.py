@@ -156,16 +156,38 @@ def _recv(fd: int):
 
 
 def _outcome(fn, args):
-    """("ok", result) or ("error", exception, traceback text), the exception replaced when it cannot be pickled."""
-    try:
-        return ("ok", fn(*args))
-    except BaseException as exc:          # noqa: BLE001 - every failure goes back to the command
-        text = traceback.format_exc()
+    """("ok", result, warnings) or ("error", exception, traceback text, warnings), the exception replaced when it
+    cannot be pickled; warnings: those the call raised, as (message, category, filename, lineno, module), for
+    the command to show (:func:`_reissue`)."""
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")   # every one goes back: the command's own filters decide what is shown
         try:
-            pickle.dumps(exc)
-        except Exception:                 # noqa: BLE001
-            exc = WorkerError(f"{type(exc).__name__}: {exc}")
-        return ("error", exc, text)
+            out = ("ok", fn(*args))
+        except BaseException as exc:      # noqa: BLE001 - every failure goes back to the command
+            text = traceback.format_exc()
+            try:
+                pickle.dumps(exc)
+            except Exception:             # noqa: BLE001
+                exc = WorkerError(f"{type(exc).__name__}: {exc}")
+            out = ("error", exc, text)
+    said = []
+    for w in caught:
+        category = w.category
+        try:
+            pickle.dumps(category)
+        except Exception:                 # noqa: BLE001 - a warning class defined where it cannot be found
+            category = UserWarning
+        said.append((str(w.message), category, w.filename, w.lineno, getattr(w, "module", None)))
+    return out + (said,)
+
+
+def _reissue(said) -> None:
+    """Raise again in the command the warnings a helper's call raised (:func:`_outcome`), where they were raised."""
+    import warnings
+    for message, category, filename, lineno, module in said:
+        where = {} if module is None else {"module": module}     # module=None would show nothing
+        warnings.warn_explicit(message, category, filename, lineno, **where)
 
 
 def _serve_one(prepared, k: int, down: int, up: int) -> None:
@@ -329,6 +351,7 @@ class Prepared:
                     o = _recv(fd)
                 except EOFError:
                     raise WorkerError("a helper process of the command ended before it answered") from None
+                _reissue(o[-1])
                 if o[0] == "error":
                     if o[2] and hasattr(o[1], "add_note"):
                         o[1].add_note("in a helper process:\n" + o[2])

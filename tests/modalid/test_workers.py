@@ -295,3 +295,29 @@ def test_the_blas_threads_are_limited_only_before_numpy_loads_and_a_users_choice
     env["OPENBLAS_NUM_THREADS"] = "2"                      # the user's setting stays
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert "'2'" in r.stdout
+
+
+def _warn_and_return(x):
+    import warnings
+
+    from modalid.errors import PhysicsWarning
+    warnings.warn(f"plot {x}: a curve is clipped", PhysicsWarning)
+    return x * 2
+
+
+@pytest.mark.parametrize("helpers", ["1", "0"])
+def test_warnings_raised_in_a_helper_are_shown_by_the_command(monkeypatch, helpers):
+    """A warning raised while a helper draws reaches the command, where the command's filters and collector
+    show it -- the same warnings as when the calls run in the command itself (MODALID_NO_HELPERS=1)."""
+    import warnings
+
+    from modalid.errors import PhysicsWarning
+    monkeypatch.setenv("MODALID_NO_HELPERS", "0" if helpers == "1" else "1")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with Prepared(lambda: None, processes=2) as helper:
+            assert helper.forked == (helpers == "1" and hasattr(os, "fork"))
+            assert helper.run([(_warn_and_return, (1,)), (_warn_and_return, (2,))]) == [2, 4]
+    said = sorted(str(w.message) for w in caught if issubclass(w.category, PhysicsWarning))
+    assert said == ["plot 1: a curve is clipped", "plot 2: a curve is clipped"]
+    assert all(w.filename.endswith("test_workers.py") for w in caught if issubclass(w.category, PhysicsWarning))
