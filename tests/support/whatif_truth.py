@@ -194,7 +194,7 @@ def paired_errors(new_modal, tr, n=5):
     return np.array(out)
 
 
-def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None):
+def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None, band_hz=WIDE_BAND_HZ):
     """{(place, grams): (largest |error| of the first five modes [-], smallest MAC, largest error over its
     estimate)} over the variants (default :data:`VARIANTS`).  The estimate of mode k is the what-if's own:
     truncation + 2 x the shape's standard deviation + 0.02 % (the FE truth's discretisation)."""
@@ -205,7 +205,7 @@ def accuracy_table(grams=(5.0, 10.0, 15.0), layout="rim", variants=None):
     out = {}
     for name, (folder, changes) in (VARIANTS if variants is None else variants).items():
         s = spec(folder, **changes)
-        model = wide_model(folder, solve(s), layout)
+        model = wide_model(folder, solve(s), layout, band_hz=band_hz)
         for place, pieces in lead_places(folder).items():
             for g in grams:
                 masses = [(w * g * 1e-3, x, y) for w, x, y in pieces]
@@ -273,11 +273,13 @@ def residual_truth(spec_, xy_m, band_hz=WIDE_BAND_HZ) -> np.ndarray:
     return (shape / lam[keep]) @ shape.T
 
 
-if __name__ == "__main__":    # docs/whatif.rst: python -m tests.support.whatif_truth [sample]; docs/shapes.rst: ... shapes
+if __name__ == "__main__":    # docs/whatif.rst: python -m tests.support.whatif_truth [rim|sample [BAND_HZ]];
+    # docs/shapes.rst: ... shapes
     lay = sys.argv[1] if len(sys.argv) > 1 else "rim"
+    band = float(sys.argv[2]) if len(sys.argv) > 2 else WIDE_BAND_HZ
     if lay == "shapes":               # the shapes' table of docs/shapes.rst
         for place, (a, b, c, d) in shape_table().items():
             print(f"{place:<42} face spline {a * 100:.1f}-{b * 100:.1f} %   field {c * 100:.1f}-{d * 100:.1f} %")
         sys.exit(0)
-    for (place, g), (err, m, over) in accuracy_table(layout=lay).items():
+    for (place, g), (err, m, over) in accuracy_table(layout=lay, band_hz=band).items():
         print(f"{place:<24} {g:4.0f} g  {err * 100:.2f} %  MAC >= {m:.4f}  error / estimate <= {over:.2f}")
