@@ -55,6 +55,9 @@ MIRROR_GAP_M = 0.02
 PARITY_TOL = 0.1
 #: pairs of measured points across the axis needed to decide the parities
 MIN_PAIRS = 3
+#: a parity given with the shapes (a bootstrap replica's, its nominal mode's) is kept only if the shapes do not
+#: contradict it: the part of the other parity at most this at the pairs (a replica is noisier than its mode) [-]
+CARRIED_TOL = 0.5
 
 FLIP = np.array([1.0, -1.0])
 
@@ -77,10 +80,11 @@ def pairs(point_xy_m, axis_band_m) -> tuple[np.ndarray, np.ndarray]:
     return off & (near <= MIRROR_MATCH_M), off & (near > MIRROR_GAP_M)
 
 
-def parity(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
+def parity(point_xy_m, mode_shape, plain_field, axis_band_m, tol=PARITY_TOL) -> np.ndarray:
     """Each column's parity across the long axis: +1 even, -1 odd, 0 no clear one (module doc), (m,) int.
 
-    ``plain_field``: the field through the measured points alone (called at the pairs' images).
+    ``plain_field``: the field through the measured points alone (called at the pairs' images); ``tol``: the
+    part of the other parity allowed (:data:`PARITY_TOL`).
     """
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
@@ -92,10 +96,21 @@ def parity(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
     b = plain_field(xy[paired] * FLIP)
     odd, even = ((a - b) ** 2).sum(axis=0), ((a + b) ** 2).sum(axis=0)
     on_axis = ((2 * phi[np.abs(xy[:, 1]) <= axis_band_m]) ** 2).sum(axis=0)
-    out[even + on_axis <= PARITY_TOL ** 2 * odd] = -1
-    out[(odd <= PARITY_TOL ** 2 * even) & (out == 0)] = 1
+    out[even + on_axis <= tol ** 2 * odd] = -1
+    out[(odd <= tol ** 2 * even) & (out == 0)] = 1
     out[(odd == 0) & (even == 0) & (on_axis == 0)] = 1   # nil at the pairs and on the axis: either; even
     return out
+
+
+def carried(parities, point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
+    """The given parities (m,), each kept where the shapes do not contradict it (:data:`CARRIED_TOL`), else 0;
+    all 0 when they are not m values of -1, 0, +1."""
+    phi = np.asarray(mode_shape, float).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1)
+    par = np.asarray(parities).reshape(-1)
+    if par.size != phi.shape[1] or not np.all(np.isin(par, (-1, 0, 1))):
+        return np.zeros(phi.shape[1], int)
+    loose = parity(point_xy_m, phi, plain_field, axis_band_m, tol=CARRIED_TOL)
+    return np.where(loose == par, par, 0).astype(int)
 
 
 def images(point_xy_m, mode_shape, face_mask, parities, axis_band_m):

@@ -356,7 +356,8 @@ class ShapeField:
         column is even or odd there (:mod:`impact.mirror`); False: the measured points alone.
     parity : array_like of int (m,), optional
         The columns' parities (+1 even, -1 odd, 0 none clear) when the caller knows them (replicas take
-        their modes'); default: decided from the columns (:func:`impact.mirror.parity`).
+        their modes'), each kept unless the shapes contradict it (:func:`impact.mirror.carried`);
+        default: decided from the columns (:func:`impact.mirror.parity`).
     twist_trend : bool
         The twist trend in the tail of the spline through all the points (module doc); False: the
         linear tail alone (the shape-error estimate's leave-one-out refits, :mod:`impact.shape_error`).
@@ -378,8 +379,9 @@ class ShapeField:
         #: None where it was not needed (no measured point lacks its image, or ``mirror=False``)
         self.parity = None
         if mirror and mirror_images_lacking(xy):
-            par = (_mirror.parity(xy, phi, ShapeField(xy, phi, face, mirror=False), AXIS_BAND_M)
-                   if parity is None else np.asarray(parity, int))
+            plain = ShapeField(xy, phi, face, mirror=False)
+            par = (_mirror.parity(xy, phi, plain, AXIS_BAND_M) if parity is None
+                   else _mirror.carried(parity, xy, phi, plain, AXIS_BAND_M))
             self.parity = par
             add = _mirror.images(xy, phi, face, par, AXIS_BAND_M)
             if add is not None:
@@ -502,7 +504,7 @@ def shape_field(modal) -> ShapeField:
     takes the nominal modes' parities from its extra :data:`PARITY_EXTRA` when it has one."""
     par = modal.extras.get(PARITY_EXTRA) if modal.extras else None
     return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask,
-                      parity=None if par is None else np.asarray(par[0], int))
+                      parity=None if par is None else np.asarray(par[0]))
 
 
 #: the flag word of an impact point whose shapes are extrapolated (farther than EXTRAPOLATION_M from every point)

@@ -332,16 +332,15 @@ def _folder_locks(folders):
 
 @contextlib.contextmanager
 def _signals_held():
-    """Hold SIGINT, SIGTERM and SIGHUP back (delivered afterwards) while the renames run."""
+    """Hold SIGINT, SIGTERM and SIGHUP back (delivered afterwards) while the renames run: blocked in this
+    thread, and their Python handlers only noting them meanwhile, so that one delivered to another thread
+    cannot raise between two renames either (:func:`modalid.workers.signals_held`)."""
     if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
         yield
         return
-    sigs = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
-    try:
+    from modalid.workers import signals_held
+    with signals_held({signal.SIGINT, signal.SIGTERM, signal.SIGHUP}):
         yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 # --------------------------------------------------------------------------- the checks

@@ -66,29 +66,40 @@ def die_with_parent(parent_pid: int) -> None:
 _HELD = frozenset({signal.SIGINT, signal.SIGTERM})
 
 
-@contextlib.contextmanager
-def signals_held():
-    """Ctrl-C and SIGTERM held across forks: yields the signal mask to restore in the new processes.
+class Held(tuple):
+    """What :func:`signals_held` yields: (mask, ignored) -- the signal mask to restore in a new process, and the
+    held signals the command ignores (SIG_IGN), which the new process ignores too."""
 
-    Inside, the Python handlers of SIGINT and SIGTERM only note a signal (they run in the main
-    thread, between two bytecodes: an exception there could leave a fork half done), and the
-    signals themselves are blocked, so that a handler of the command's cannot run in a process
-    just forked, before it has its own handlers, and carry it back into the command's code (a
-    second command, or a second test session).  A forked process sets its handlers and then
-    the yielded mask (:func:`pool_worker_init`).  On leaving, the mask and handlers are
-    restored and the noted signals delivered to the command's own handlers.  Outside the main
-    thread (where Python cannot set handlers) nothing is held and None is yielded.
+    mask = property(lambda self: self[0])
+    ignored = property(lambda self: self[1])
+
+
+@contextlib.contextmanager
+def signals_held(sigs=_HELD):
+    """Signals (default SIGINT and SIGTERM) held across forks or renames: yields a :class:`Held`.
+
+    Inside, the Python handlers of the signals only note one (they run in the main thread,
+    between two bytecodes: an exception there could leave a fork half done, or a set of renames
+    half reported), and the signals themselves are blocked in this thread, so that a handler of
+    the command's cannot run in a process just forked, before it has its own handlers, and
+    carry it back into the command's code (a second command, or a second test session).  A
+    forked process sets its handlers and then the yielded mask (:func:`pool_worker_init`).  On
+    leaving, the mask and handlers are restored and the noted signals delivered to the
+    command's own handlers.  Outside the main thread (where Python cannot set handlers) the
+    signals are only blocked in this thread.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield None
-        return
+    sigs = frozenset(sigs)
+    main = threading.current_thread() is threading.main_thread()
     noted = []
-    handlers = {sig: signal.signal(sig, lambda signum, frame: noted.append(signum)) for sig in _HELD}
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    handlers = {}
+    if main:
+        handlers = {sig: signal.signal(sig, lambda signum, frame: noted.append(signum)) for sig in sigs}
+    ignored = frozenset(s for s in sigs if (handlers[s] if main else signal.getsignal(s)) == signal.SIG_IGN)
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
     try:
-        yield held
+        yield Held((mask, ignored))
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for sig, handler in handlers.items():
             if handler is not None:    # None: a handler not set from Python, which signal() cannot restore
                 signal.signal(sig, handler)
@@ -96,12 +107,13 @@ def signals_held():
         signal.raise_signal(sig)
 
 
-def pool_worker_init(parent_pid: int, mask=None) -> None:
+def pool_worker_init(parent_pid: int, mask=None, ignored=()) -> None:
     """The initializer of a pool's forked worker (:mod:`impact.timedomain.pool`): Ctrl-C and SIGTERM end it
-    (the command ends its pool), the signal mask of the command before :func:`signals_held` is restored,
-    and it dies with the command (:func:`die_with_parent`)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    (the command ends its pool) unless the command ignores them (``ignored``: then so does the worker), the
+    signal mask of the command before :func:`signals_held` is restored, and it dies with the command
+    (:func:`die_with_parent`)."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN if sig in ignored else signal.SIG_DFL)
     if mask is not None:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     die_with_parent(parent_pid)
@@ -171,23 +183,40 @@ def _outcome(fn, args):
             except Exception:             # noqa: BLE001
                 exc = WorkerError(f"{type(exc).__name__}: {exc}")
             out = ("error", exc, text)
+    return out + (_said(caught),)
+
+
+def _module_of(filename):
+    """The name of the loaded module whose file is ``filename`` (the module a warning was raised in), or None."""
+    for name, mod in list(sys.modules.items()):
+        if getattr(mod, "__file__", None) == filename:
+            return name
+    return None
+
+
+def _said(caught) -> list:
+    """The caught warnings as (message, category, filename, lineno, module) for the command (:func:`_reissue`):
+    the warning itself when it can be pickled, else its text as a UserWarning."""
     said = []
     for w in caught:
-        category = w.category
+        message, category = w.message, w.category
         try:
-            pickle.dumps(category)
-        except Exception:                 # noqa: BLE001 - a warning class defined where it cannot be found
-            category = UserWarning
-        said.append((str(w.message), category, w.filename, w.lineno, getattr(w, "module", None)))
-    return out + (said,)
+            pickle.loads(pickle.dumps((message, category)))
+        except Exception:                 # noqa: BLE001 - a warning the command could not rebuild
+            message, category = str(w.message), UserWarning
+        said.append((message, category, w.filename, w.lineno, _module_of(w.filename)))
+    return said
 
 
 def _reissue(said) -> None:
-    """Raise again in the command the warnings a helper's call raised (:func:`_outcome`), where they were raised."""
+    """Raise again in the command the warnings a helper's call raised (:func:`_outcome`), where they were raised:
+    in the module's own registry, so that the command's filters and "once per place" apply as they would have."""
     import warnings
     for message, category, filename, lineno, module in said:
+        mod = sys.modules.get(module) if module else None
+        registry = None if mod is None else mod.__dict__.setdefault("__warningregistry__", {})
         where = {} if module is None else {"module": module}     # module=None would show nothing
-        warnings.warn_explicit(message, category, filename, lineno, **where)
+        warnings.warn_explicit(message, category, filename, lineno, registry=registry, **where)
 
 
 def _serve_one(prepared, k: int, down: int, up: int) -> None:
@@ -200,7 +229,10 @@ def _serve_one(prepared, k: int, down: int, up: int) -> None:
         _send(up, prepared)
         return
     if k < len(calls):
-        _send(up, _outcome(*calls[k]))
+        out = _outcome(*calls[k])
+        if k == 0:                         # prepare's own warnings, once: with the first call's
+            out = out[:-1] + (prepared[-1] + out[-1],)
+        _send(up, out)
 
 
 def _serve(prepare, pipes) -> None:
@@ -287,7 +319,7 @@ class Prepared:
                         for fd in group:
                             os.close(fd)
                 if pid == 0:                   # the helper: never returns into the command
-                    _helper_main(prepare, fds, parent, held)
+                    _helper_main(prepare, fds, parent, held.mask)
                 if pid is not None:
                     for down_r, _, _, up_w in fds:
                         os.close(down_r)

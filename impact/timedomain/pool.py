@@ -11,7 +11,8 @@ task queue forever (two orphans were measured so).  Here every worker, as it sta
   and exits at once if the parent is already gone (the race between fork and prctl);
 * runs a watchdog thread that exits the process when its parent process changes (the
   portable fallback where prctl does not exist, e.g. macOS);
-* takes SIGINT and SIGTERM at their default (they end it), after the fork was made with them
+* takes SIGINT and SIGTERM at their default (they end it; ignored if the command ignores them,
+  as a command started in the background by a script does), after the fork was made with them
   held (:func:`modalid.workers.signals_held`): a signal arriving just after the fork cannot run
   the command's handler in the worker, raise there before multiprocessing's own guard, and
   carry the worker back into the command's code as a second command.
@@ -32,15 +33,17 @@ from concurrent.futures import ProcessPoolExecutor
 from modalid.workers import pool_worker_init, signals_held     # the initializer of every worker (module doc)
 
 
-def process_pool(workers: int, mask=None) -> ProcessPoolExecutor:
+def process_pool(workers: int, held=None) -> ProcessPoolExecutor:
     """A pool of ``workers`` processes (fork where available) that die with this process.
 
-    ``mask``: the signal mask its workers take as they start (:func:`modalid.workers.signals_held`).
+    ``held``: what :func:`modalid.workers.signals_held` yielded, the signal mask and the ignored signals its
+    workers take as they start.
     """
     import multiprocessing as mp
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    mask, ignored = (None, frozenset()) if held is None else held
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=pool_worker_init,
-                               initargs=(os.getpid(), mask))
+                               initargs=(os.getpid(), mask, ignored))
 
 
 def run_in_pool(fn, args_list, workers: int, on_result=None) -> list:
@@ -55,8 +58,8 @@ def run_in_pool(fn, args_list, workers: int, on_result=None) -> list:
     try:
         # the workers are forked as the tasks are submitted: with Ctrl-C and SIGTERM held, so that no handler
         # of the command's runs in a worker before it is one (and carries the worker back into the command)
-        with signals_held() as mask:
-            pool = process_pool(workers, mask)
+        with signals_held() as held:
+            pool = process_pool(workers, held)
             results = pool.map(fn, args_list)
         for i, r in enumerate(results):
             out.append(r)

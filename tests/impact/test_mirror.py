@@ -242,7 +242,7 @@ def test_a_replica_takes_the_nominal_parities():
     from impact.shapes import PARITY_EXTRA
     m = wt.identified_model("wood").modal
     rng = np.random.default_rng(4)
-    noisy = m.mode_shape + 0.2 * np.abs(m.mode_shape).max(0) * rng.standard_normal(m.mode_shape.shape)
+    noisy = m.mode_shape + 0.08 * np.abs(m.mode_shape).max(0) * rng.standard_normal(m.mode_shape.shape)
     alone = ShapeField(m.point_xy_m, noisy, m.face_mask)
     assert not alone.mirrored_mask.any()                            # too noisy to decide alone
     nominal = shape_field(m).parity
@@ -250,3 +250,7 @@ def test_a_replica_takes_the_nominal_parities():
     field = shape_field(rep)
     np.testing.assert_array_equal(field.parity, nominal)
     assert field.mirrored_mask.sum() == 3
+    # a parity the shapes contradict (a file's extra, a mode's sign flipped), or not one a mode, is not taken
+    for wrong in (-nominal, nominal[:2], np.full(nominal.size, 7)):
+        bad = dataclasses.replace(m, extras={PARITY_EXTRA: (wrong, "1")})
+        assert not shape_field(bad).mirrored_mask.any()

@@ -440,3 +440,45 @@ def test_sigkill_at_any_moment_of_a_large_write_leaves_no_temp_file_and_a_whole_
         outcomes.add("previous" if text == "previous\n" else "whole")
         out.write_text("previous\n")
     assert outcomes, "no kill landed"
+
+
+def test_a_ctrl_c_between_the_renames_is_delivered_after_them_and_they_are_reported(tmp_path):
+    """SIGINT while a set is renamed, with another thread running (BLAS, tqdm): the kernel hands the signal to
+    that thread, Python runs its handler in the main thread at once -- it was a KeyboardInterrupt between two
+    renames, with both files complete on disk and the session saying none was written.  Now the handlers
+    only note it during the renames: it is raised after them, and the session lists both."""
+    import subprocess
+    import textwrap
+    script = tmp_path / "renames.py"
+    script.write_text(textwrap.dedent(f"""
+        import os, signal, threading
+        import modalid.outputs as O
+        from modalid import inputs
+        import time
+        def busy():                                          # a Python thread: the GIL changes hands
+            while True:
+                sum(range(1000))
+        threading.Thread(target=busy, daemon=True).start()
+        d = {str(tmp_path / "out")!r}
+        os.makedirs(d)
+        real = os.replace
+        def replace(a, b):
+            real(a, b)
+            if str(b).startswith(d) and str(b).endswith("a.csv"):
+                os.kill(os.getpid(), signal.SIGINT)          # the first of the two renames is done
+                time.sleep(0.05)
+        O.os.replace = replace
+        with inputs.session(named=[d + "/a.csv", d + "/b.csv"]) as s:
+            try:
+                with O.OutputSet() as outs:
+                    for n in ("a.csv", "b.csv"):
+                        outs.add(d + "/" + n).write_text("x")
+            except KeyboardInterrupt:
+                print("interrupted after", sorted(os.path.basename(str(p)) for p in s.written))
+                print("on disk", sorted(os.listdir(d)))
+    """))
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60, env=env)
+    assert out.returncode == 0, out.stderr
+    assert "interrupted after ['a.csv', 'b.csv']" in out.stdout, out.stdout + out.stderr
+    assert "on disk ['a.csv', 'b.csv']" in out.stdout, out.stdout

@@ -321,3 +321,44 @@ def test_warnings_raised_in_a_helper_are_shown_by_the_command(monkeypatch, helpe
     said = sorted(str(w.message) for w in caught if issubclass(w.category, PhysicsWarning))
     assert said == ["plot 1: a curve is clipped", "plot 2: a curve is clipped"]
     assert all(w.filename.endswith("test_workers.py") for w in caught if issubclass(w.category, PhysicsWarning))
+
+
+class CodedWarning(UserWarning):
+    """A warning class whose constructor takes more than the text."""
+
+    def __init__(self, text, code):
+        super().__init__(text)
+        self.code = code
+
+    def __reduce__(self):
+        return (CodedWarning, (str(self), self.code))
+
+
+def _warn_coded(x):
+    import warnings
+    warnings.warn(CodedWarning(f"coded {x}", 7))
+    for _ in range(3):                       # one place, three times: shown once under "default"
+        warnings.warn("the same words", UserWarning)
+    return x
+
+
+def _prepare_warns():
+    import warnings
+    warnings.warn("prepared with a warning", UserWarning)
+
+
+@pytest.mark.parametrize("helpers", ["1", "0"])
+def test_helper_warnings_keep_their_class_place_and_once_per_place(monkeypatch, helpers):
+    """A warning object of its own class comes back as itself; prepare's warnings once; repeats at one place
+    shown once under the "default" filter, as in the command."""
+    import warnings
+    monkeypatch.setenv("MODALID_NO_HELPERS", "0" if helpers == "1" else "1")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.resetwarnings()
+        warnings.simplefilter("default")
+        with Prepared(_prepare_warns, processes=2) as helper:
+            assert helper.run([(_warn_coded, (1,)), (_warn_coded, (2,))]) == [1, 2]
+    texts = sorted(str(w.message) for w in caught)
+    assert texts == ["coded 1", "coded 2", "prepared with a warning", "the same words"], texts
+    coded = [w for w in caught if w.category is CodedWarning]
+    assert all(w.message.code == 7 for w in coded)

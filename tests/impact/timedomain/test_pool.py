@@ -147,3 +147,29 @@ def test_a_worker_signalled_as_it_is_forked_never_runs_on_as_the_command(tmp_pat
     assert proc.returncode == 0, err
     assert out.count("the command went on") == 1, out      # once: no worker came back as the command
     assert "result broken" in out, out
+
+
+def _ctrl_c_to_self(x):
+    import os
+    import signal
+    os.kill(os.getpid(), signal.SIGINT)
+    return -x
+
+
+def test_workers_ignore_ctrl_c_when_the_command_does():
+    """A command that ignores SIGINT (started in the background by a script) runs on through a Ctrl-C to its
+    process group: its workers ignore it too (they took the default, died, and left the pool broken or hung)."""
+    import subprocess
+    import os
+    code = textwrap.dedent("""
+        import signal
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        from impact.timedomain.pool import run_in_pool
+        from tests.impact.timedomain.test_pool import _ctrl_c_to_self
+        print(run_in_pool(_ctrl_c_to_self, [1, 2, 3, 4], 2), flush=True)
+    """)
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[3])}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env,
+                         cwd=Path(__file__).resolve().parents[3])
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[-1, -2, -3, -4]"
