@@ -80,22 +80,45 @@ def pairs(point_xy_m, axis_band_m) -> tuple[np.ndarray, np.ndarray]:
     return off & (near <= MIRROR_MATCH_M), off & (near > MIRROR_GAP_M)
 
 
+def _energies(point_xy_m, mode_shape, plain_field, axis_band_m):
+    """(odd, even, on_axis) energies of each column at the pairs and on the axis (module doc), or None with
+    fewer than :data:`MIN_PAIRS` pairs."""
+    xy = np.asarray(point_xy_m, float).reshape(-1, 2)
+    phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
+    paired, _ = pairs(xy, axis_band_m)
+    if paired.sum() < 2 * MIN_PAIRS:                     # each pair counts both its points
+        return None
+    a = phi[paired]
+    b = plain_field(xy[paired] * FLIP)
+    on_axis = ((2 * phi[np.abs(xy[:, 1]) <= axis_band_m]) ** 2).sum(axis=0)
+    return ((a - b) ** 2).sum(axis=0), ((a + b) ** 2).sum(axis=0), on_axis
+
+
+def asymmetry(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
+    """Each column's part of the other parity at the pairs, relative RMS sqrt(min(O, E) / max(O, E)) (m,) [-]:
+    what a mirror image's value may be off by, relative to the measured one (:func:`impact.shape_error.field_sigma`).
+    Zeros without enough pairs."""
+    m = np.asarray(mode_shape).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1).shape[1]
+    e = _energies(point_xy_m, mode_shape, plain_field, axis_band_m)
+    if e is None:
+        return np.zeros(m)
+    odd, even, _ = e
+    big = np.maximum(odd, even)
+    return np.sqrt(np.divide(np.minimum(odd, even), big, out=np.zeros(m), where=big > 0))
+
+
 def parity(point_xy_m, mode_shape, plain_field, axis_band_m, tol=PARITY_TOL) -> np.ndarray:
     """Each column's parity across the long axis: +1 even, -1 odd, 0 no clear one (module doc), (m,) int.
 
     ``plain_field``: the field through the measured points alone (called at the pairs' images); ``tol``: the
     part of the other parity allowed (:data:`PARITY_TOL`).
     """
-    xy = np.asarray(point_xy_m, float).reshape(-1, 2)
-    phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
-    paired, _ = pairs(xy, axis_band_m)
-    out = np.zeros(phi.shape[1], int)
-    if paired.sum() < 2 * MIN_PAIRS:                     # each pair counts both its points
+    m = np.asarray(mode_shape).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1).shape[1]
+    out = np.zeros(m, int)
+    e = _energies(point_xy_m, mode_shape, plain_field, axis_band_m)
+    if e is None:
         return out
-    a = phi[paired]
-    b = plain_field(xy[paired] * FLIP)
-    odd, even = ((a - b) ** 2).sum(axis=0), ((a + b) ** 2).sum(axis=0)
-    on_axis = ((2 * phi[np.abs(xy[:, 1]) <= axis_band_m]) ** 2).sum(axis=0)
+    odd, even, on_axis = e
     out[even + on_axis <= tol ** 2 * odd] = -1
     out[(odd <= tol ** 2 * even) & (out == 0)] = 1
     out[(odd == 0) & (even == 0) & (on_axis == 0)] = 1   # nil at the pairs and on the axis: either; even

@@ -43,7 +43,7 @@ H. Wendland, *Scattered Data Approximation*, Cambridge University Press, 2005
 from __future__ import annotations
 
 import numpy as np
-from impact.shapes import FaceShapes, ShapeField
+from impact.shapes import FaceShapes, ShapeField, nearest_distance
 
 #: at most this many leave-one-out refits (evenly spread over the points when there are more)
 MAX_LOO_POINTS = 80
@@ -161,7 +161,8 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     blended as the field blends them (:meth:`impact.shapes.ShapeField.axis_weight`).  The points are
     those the field uses (measured, and any mirror images: :mod:`impact.mirror`), a point left out
     with its image; the refits are of the field without its twist trend, whose misses at the points
-    are nearly nil for a torsion mode and would not show the error between them (docs/shapes.rst).
+    are nearly nil for a torsion mode and would not show the error between them (docs/shapes.rst).  Near
+    an image its own error is added: the racket's asymmetry at the pairs times the image's value.
 
     Parameters
     ----------
@@ -187,10 +188,10 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     at[inner] = np.arange(int(inner.sum()))               # index among the inner points
     sig = interpolation_sigma(xy[inner], phi[inner], q, np.where(partner[inner] >= 0, at[partner[inner]], -1))
     w = field.weight(q)
-    if not np.any(w > 0) or xy.shape[0] < 4:
-        return sig
-    idx, r, d = _field_leave_one_out(xy, phi, face, partner)
     h = spacing(xy)
+    if not np.any(w > 0) or xy.shape[0] < 4:
+        return _with_image_floor(sig, field, q, h)
+    idx, r, d = _field_leave_one_out(xy, phi, face, partner)
     ratio = r ** 2 / (d[:, None] / h) ** (2 * GROWTH_EXPONENT)
     shaft = field.shaft_mask[idx]
 
@@ -201,7 +202,27 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     c = (1.0 - v) * c_head[None, :] + v * c_axis[None, :]
     dq = field.nearest_m(q)
     outer = np.minimum((dq / h) ** GROWTH_EXPONENT, SIGMA_GROWTH_CAP)[:, None] * c
-    return (1.0 - w)[:, None] * sig + w[:, None] * outer
+    out = (1.0 - w)[:, None] * sig + w[:, None] * outer
+    return _with_image_floor(out, field, q, h)
+
+
+def _with_image_floor(sigma, field, q, h):
+    """sigma with, near a mirror image, the image's own error added in quadrature: the racket's asymmetry at the
+    pairs times the image's value (:func:`impact.mirror.asymmetry`), fading to nothing one spacing h away and
+    at the measured points (weight d_m / (d_m + d_i), d_m and d_i the distances to the nearest measured point
+    and image)."""
+    img = np.flatnonzero(field.mirrored_mask)
+    if not img.size or not np.any(field.asymmetry):
+        return sigma
+    d2 = ((q[:, None, :] - field.point_xy_m[img][None, :, :]) ** 2).sum(-1)
+    j = np.argmin(d2, axis=1)
+    d_i = np.sqrt(d2[np.arange(len(q)), j])
+    d_m = nearest_distance(field.point_xy_m[~field.mirrored_mask], q)
+    with np.errstate(invalid="ignore"):
+        near = np.where(d_m + d_i > 0, d_m / (d_m + d_i), 0.0)
+    fade = np.clip(1.0 - d_i / h, 0.0, 1.0) * near
+    floor = fade[:, None] * field.asymmetry[None, :] * np.abs(field.used_shape[img][j])
+    return np.sqrt(sigma ** 2 + floor ** 2)
 
 
 def _partners(field) -> np.ndarray:

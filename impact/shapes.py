@@ -378,6 +378,7 @@ class ShapeField:
         #: each column's parity across the long axis, +1 even, -1 odd, 0 none clear (impact.mirror.parity);
         #: None where it was not needed (no measured point lacks its image, or ``mirror=False``)
         self.parity = None
+        self.asymmetry = np.zeros(phi.shape[1])
         if mirror and mirror_images_lacking(xy):
             plain = ShapeField(xy, phi, face, mirror=False)
             par = (_mirror.parity(xy, phi, plain, AXIS_BAND_M) if parity is None
@@ -385,6 +386,8 @@ class ShapeField:
             self.parity = par
             add = _mirror.images(xy, phi, face, par, AXIS_BAND_M)
             if add is not None:
+                #: each column's asymmetry at the pairs (impact.mirror.asymmetry): the relative error of an image
+                self.asymmetry = _mirror.asymmetry(xy, phi, plain, AXIS_BAND_M)
                 xy, phi = np.vstack([xy, add[0]]), np.vstack([phi, add[1]])
                 face = np.concatenate([face, add[2]])
                 self.mirror_source = np.concatenate([self.mirror_source, add[3]])

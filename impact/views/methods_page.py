@@ -32,8 +32,11 @@ def summary_lines(cmp) -> list[str]:
     for r in cmp.summary():
         if r["where"] in ("centre", "top", "throat"):
             u = f" {r['unit']}" if r["unit"] else ""
+            ratio = _fmt(r["ratio"])
+            ratio = f"ratio {ratio}" if ratio else "no ratio: both zero" if r["approximate"] == 0 == r["timedomain"] \
+                else "no ratio"
             lines.append(f"  {r['quantity']:>6} at {r['where']:<7} approximate {_fmt(r['approximate'], r['scale'])}{u}"
-                         f", time domain {_fmt(r['timedomain'], r['scale'])}{u} (ratio {_fmt(r['ratio'])})")
+                         f", time domain {_fmt(r['timedomain'], r['scale'])}{u} ({ratio})")
     return lines
 
 

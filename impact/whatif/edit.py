@@ -139,8 +139,8 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
         y_g = pm.lateral_cg_offset_m(props, masses)
         if warn and abs(y_g) > LATERAL_CG_WARNING_M:
             warnings.warn(f"the masses move the CG {y_g * 1e3:.1f} mm off the long axis; the reduced mass "
-                          f"neglects the product of inertia this adds (place tape symmetrically, at 3 and 9 "
-                          f"o'clock)", PhysicsWarning, stacklevel=2)
+                          f"neglects the product of inertia this adds (put the same tape on the other side "
+                          f"of the long axis: 3 and 9, 10 and 2 o'clock)", PhysicsWarning, stacklevel=2)
         sb, t_err, t_after = model.stringbed, 0.0, None
         if string_tension_n is not None:
             if sb is None:

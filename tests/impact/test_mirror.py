@@ -114,12 +114,20 @@ def test_tape_on_the_unmeasured_side_of_the_head():
 
 
 def test_the_shape_error_is_symmetric_and_zero_at_the_images():
-    """field_sigma follows the points the field uses: zero at the images, the same at a point and its mirror
-    image (a point is left out with its image, so the images do not hide the error between the points)."""
+    """field_sigma follows the points the field uses: at an image, the image's own error -- nil on the exactly
+    symmetric FE racket, the asymmetry at the pairs times the image's value on a measured one (1 % noise) --;
+    the same at a point and its mirror image (a point is left out with its image, so the images do not hide
+    the error between the points)."""
     m = wt.identified_model("wood").modal
     field = shape_field(m)
     img = field.point_xy_m[field.mirrored_mask]
     np.testing.assert_allclose(field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, img), 0.0, atol=1e-12)
+    rng = np.random.default_rng(8)
+    noisy = m.mode_shape * (1 + 0.01 * rng.standard_normal(m.mode_shape.shape))
+    f1 = ShapeField(m.point_xy_m, noisy, m.face_mask)
+    assert f1.mirrored_mask.sum() == 3 and np.all(f1.asymmetry > 0)
+    np.testing.assert_allclose(field_sigma(m.point_xy_m, noisy, m.face_mask, img),
+                               f1.asymmetry * np.abs(f1.used_shape[f1.mirrored_mask]), rtol=1e-9)
     xc, af, bf, _, _ = wt.frame_geometry("wood")
     q = np.array([[xc + 0.5 * af, 0.8 * bf], [xc - 0.3 * af, 0.9 * bf], [xc, bf - 0.004]])
     s1 = field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, q)

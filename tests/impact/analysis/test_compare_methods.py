@@ -34,6 +34,9 @@ def test_rigid_linear_spring_methods_agree_everywhere():
         ok = np.isfinite(t[f"{sym}_approximate"])
         np.testing.assert_allclose(t[f"{sym}_timedomain"][ok], t[f"{sym}_approximate"][ok], rtol=2e-6)
     assert np.all(np.abs(t["e1_over_e0_timedomain"].dropna()) < 1e-12)
+    from impact.views.methods_page import summary_lines
+    lines = [ln for ln in summary_lines(cmp) if "E1/E0" in ln]          # no energy in modes a rigid frame has not
+    assert lines and all(ln.endswith("(no ratio: both zero)") for ln in lines), lines
 
 
 def test_beam_like_racket_differences(beam_cmp):
