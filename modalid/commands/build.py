@@ -17,7 +17,8 @@ def run(args):
     from modalid.model.file import write_model
     model = build_model(args.properties, modes=args.modes, stringbed=args.stringbed)
     write_model(args.output, model)
-    groups = ["properties"] + (["modal"] if model.modal else []) + (["stringbed"] if model.stringbed else [])
+    groups = (["properties"] + (["modal"] if model.modal else []) + (["stringbed"] if model.stringbed else [])
+              + (["ball"] if model.ball is not None else []) + ["provenance"])
     reps = [f"/{g}/replicas ({r.n_replicas})" for g, r in (("modal", model.modal_replicas),
                                                           ("stringbed", model.stringbed_replicas)) if r is not None]
     print(f"wrote {args.output}: racket {model.name!r} with /{', /'.join(groups)}"

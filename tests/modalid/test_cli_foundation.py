@@ -22,6 +22,11 @@ def test_build_and_show_sample(tmp_path, capsys):
     rc, o, err = run(["build", str(SAMPLE / "is10" / "properties.toml"), "-o", str(out)], capsys)
     assert rc == 0
     assert "warning: IS-10: I_GR = 36.70 g m^2" in err and len(err.strip().splitlines()) == 1
+    import h5py
+    with h5py.File(out, "r") as f:                     # the message names the groups the file has
+        groups = sorted(k for k in f.keys() if isinstance(f[k], h5py.Group))
+    said = o.strip().split(" with /")[1].split(", /")
+    assert sorted(said) == groups, (said, groups)
     m = read_model(out, require=("properties",))
     assert m.properties.mass_kg == 0.241
     assert m.provenance.sources[0].role == "properties"
