@@ -80,9 +80,12 @@ def pairs(point_xy_m, axis_band_m) -> tuple[np.ndarray, np.ndarray]:
     return off & (near <= MIRROR_MATCH_M), off & (near > MIRROR_GAP_M)
 
 
-def _energies(point_xy_m, mode_shape, plain_field, axis_band_m):
-    """(odd, even, on_axis) energies of each column at the pairs and on the axis (module doc), or None with
-    fewer than :data:`MIN_PAIRS` pairs."""
+def energies(point_xy_m, mode_shape, plain_field, axis_band_m):
+    """(odd, even, on_axis) energies (m,) each of the columns at the pairs and on the axis (module doc), or None
+    with fewer than :data:`MIN_PAIRS` pairs; what :func:`parity`, :func:`carried` and :func:`asymmetry` read.
+
+    ``plain_field``: the field through the measured points alone (called at the pairs' images).
+    """
     xy = np.asarray(point_xy_m, float).reshape(-1, 2)
     phi = np.asarray(mode_shape, float).reshape(len(xy), -1)
     paired, _ = pairs(xy, axis_band_m)
@@ -94,12 +97,10 @@ def _energies(point_xy_m, mode_shape, plain_field, axis_band_m):
     return ((a - b) ** 2).sum(axis=0), ((a + b) ** 2).sum(axis=0), on_axis
 
 
-def asymmetry(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
-    """Each column's part of the other parity at the pairs, relative RMS sqrt(min(O, E) / max(O, E)) (m,) [-]:
-    what a mirror image's value may be off by, relative to the measured one (:func:`impact.shape_error.field_sigma`).
-    Zeros without enough pairs."""
-    m = np.asarray(mode_shape).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1).shape[1]
-    e = _energies(point_xy_m, mode_shape, plain_field, axis_band_m)
+def asymmetry(e, m: int) -> np.ndarray:
+    """Each of the m columns' part of the other parity at the pairs, relative RMS sqrt(min(O, E) / max(O, E))
+    [-] from :func:`energies` ``e``: what a mirror image's value may be off by, relative to the measured one
+    (:func:`impact.shape_error.field_sigma`).  Zeros without enough pairs (``e`` None)."""
     if e is None:
         return np.zeros(m)
     odd, even, _ = e
@@ -107,15 +108,10 @@ def asymmetry(point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
     return np.sqrt(np.divide(np.minimum(odd, even), big, out=np.zeros(m), where=big > 0))
 
 
-def parity(point_xy_m, mode_shape, plain_field, axis_band_m, tol=PARITY_TOL) -> np.ndarray:
-    """Each column's parity across the long axis: +1 even, -1 odd, 0 no clear one (module doc), (m,) int.
-
-    ``plain_field``: the field through the measured points alone (called at the pairs' images); ``tol``: the
-    part of the other parity allowed (:data:`PARITY_TOL`).
-    """
-    m = np.asarray(mode_shape).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1).shape[1]
+def parity(e, m: int, tol=PARITY_TOL) -> np.ndarray:
+    """Each of the m columns' parity across the long axis from :func:`energies` ``e``: +1 even, -1 odd, 0 no
+    clear one (module doc), (m,) int; ``tol``: the part of the other parity allowed (:data:`PARITY_TOL`)."""
     out = np.zeros(m, int)
-    e = _energies(point_xy_m, mode_shape, plain_field, axis_band_m)
     if e is None:
         return out
     odd, even, on_axis = e
@@ -125,14 +121,13 @@ def parity(point_xy_m, mode_shape, plain_field, axis_band_m, tol=PARITY_TOL) -> 
     return out
 
 
-def carried(parities, point_xy_m, mode_shape, plain_field, axis_band_m) -> np.ndarray:
-    """The given parities (m,), each kept where the shapes do not contradict it (:data:`CARRIED_TOL`), else 0;
-    all 0 when they are not m values of -1, 0, +1."""
-    phi = np.asarray(mode_shape, float).reshape(len(np.asarray(point_xy_m).reshape(-1, 2)), -1)
+def carried(parities, e, m: int) -> np.ndarray:
+    """The given parities (m,), each kept where the shapes' :func:`energies` ``e`` do not contradict it
+    (:data:`CARRIED_TOL`), else 0; all 0 when they are not m values of -1, 0, +1."""
     par = np.asarray(parities).reshape(-1)
-    if par.size != phi.shape[1] or not np.all(np.isin(par, (-1, 0, 1))):
-        return np.zeros(phi.shape[1], int)
-    loose = parity(point_xy_m, phi, plain_field, axis_band_m, tol=CARRIED_TOL)
+    if par.size != m or not np.all(np.isin(par, (-1, 0, 1))):
+        return np.zeros(m, int)
+    loose = parity(e, m, tol=CARRIED_TOL)
     return np.where(loose == par, par, 0).astype(int)
 
 

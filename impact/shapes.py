@@ -381,13 +381,13 @@ class ShapeField:
         self.asymmetry = np.zeros(phi.shape[1])
         if mirror and mirror_images_lacking(xy):
             plain = ShapeField(xy, phi, face, mirror=False)
-            par = (_mirror.parity(xy, phi, plain, AXIS_BAND_M) if parity is None
-                   else _mirror.carried(parity, xy, phi, plain, AXIS_BAND_M))
+            e = _mirror.energies(xy, phi, plain, AXIS_BAND_M)            # once: the parities and the asymmetry
+            par = _mirror.parity(e, phi.shape[1]) if parity is None else _mirror.carried(parity, e, phi.shape[1])
             self.parity = par
             add = _mirror.images(xy, phi, face, par, AXIS_BAND_M)
             if add is not None:
                 #: each column's asymmetry at the pairs (impact.mirror.asymmetry): the relative error of an image
-                self.asymmetry = _mirror.asymmetry(xy, phi, plain, AXIS_BAND_M)
+                self.asymmetry = _mirror.asymmetry(e, phi.shape[1])
                 xy, phi = np.vstack([xy, add[0]]), np.vstack([phi, add[1]])
                 face = np.concatenate([face, add[2]])
                 self.mirror_source = np.concatenate([self.mirror_source, add[3]])

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from impact import approximate, shape_error, vibration
-from impact.shapes import PARITY_EXTRA, ShapeField
+from impact.shapes import PARITY_EXTRA, ShapeField, shape_field
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
@@ -62,6 +62,8 @@ class ReplicaInputs:
     stringbeds : tuple of StringBed (R,)  every replica's string bed
     numbers : dict name -> ndarray (R,)   the string bed's fitted numbers per replica
     notes : tuple of str                  what was held fixed, what was filled in
+    mode_parity : ndarray (m,) of int or None   the nominal modes' parities, which every replica's shape
+        field takes (:mod:`impact.mirror`; None: not needed, no point lacks its mirror image)
     """
 
     n_replicas: int
@@ -71,6 +73,7 @@ class ReplicaInputs:
     stringbeds: tuple
     numbers: dict
     notes: tuple = field(default_factory=tuple)
+    mode_parity: Any = None
 
 
 def has_replicas(model) -> bool:
@@ -120,7 +123,8 @@ def replica_inputs(model) -> ReplicaInputs:
     if mr is not None and sr is not None and mr.n_replicas != sr.n_replicas:
         notes.append(f"{mr.n_replicas} modal and {sr.n_replicas} string-bed replicas: the shorter set is reused "
                      f"cyclically")
-    return ReplicaInputs(R, f, z, phi, beds, numbers, tuple(notes))
+    parity = shape_field(model.modal).parity if model.modal is not None and model.modal.n_modes else None
+    return ReplicaInputs(R, f, z, phi, beds, numbers, tuple(notes), parity)
 
 
 # --------------------------------------------------------------------------- the vectorised chain
@@ -137,7 +141,7 @@ def _replica_modal(model, inputs: ReplicaInputs, r: int):
         return model.modal
     m = model.modal
     # the replica's shape field takes the nominal modes' parities (impact.mirror; impact.shapes.shape_field)
-    par = ShapeField(m.point_xy_m, np.asarray(m.mode_shape), m.face_mask).parity
+    par = inputs.mode_parity
     extras = dict(m.extras) if par is None else {**m.extras, PARITY_EXTRA: (np.asarray(par, int), "1")}
     return dataclasses.replace(m, natural_frequency_hz=inputs.frequency_hz[r],
                                damping_ratio=inputs.damping_ratio[r], mode_shape=inputs.mode_shape[r], extras=extras)
@@ -172,7 +176,7 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
         m, mask = modal.n_modes, modal.face_mask
         stack = np.moveaxis(phi_all, 0, 1).reshape(n_pts, R * m)    # (n_points, R m): linear in the shapes
         # the replicas take the nominal modes' parities (impact.mirror): one set of mirror images for all
-        par = ShapeField(modal.point_xy_m, np.asarray(modal.mode_shape), modal.face_mask).parity
+        par = inputs.mode_parity
         phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask,
                            parity=None if par is None else np.tile(par, R))(xy_on)
         phi_j = np.moveaxis(phi_j.reshape(len(xy_on), R, m), 1, 0)             # (R, n_on, m)
