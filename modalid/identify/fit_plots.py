@@ -28,22 +28,23 @@ def _figure(figsize):
     return Figure(figsize=figsize)
 
 
+def _one_axes_figure(draw, ident, figsize, margins):
+    """A page of one axes, fixed margins (left, right, bottom, top), drawn by ``draw(ident, ax)``."""
+    fig = _figure(figsize)
+    ax = fig.add_subplot()
+    fig.subplots_adjust(**dict(zip(("left", "right", "bottom", "top"), margins)))
+    draw(ident, ax)
+    return fig
+
+
 def stabilization_figure(ident):
     """The page ``stabilization.png``."""
-    fig = _figure((10, 6))
-    ax = fig.add_subplot()
-    fig.subplots_adjust(left=0.08, right=0.9, bottom=0.09, top=0.86)
-    plot_stabilization(ident, ax)
-    return fig
+    return _one_axes_figure(plot_stabilization, ident, (10, 6), (0.08, 0.9, 0.09, 0.86))
 
 
 def auto_mac_figure(ident):
     """The page ``auto_mac.png``."""
-    fig = _figure((6, 5))
-    ax = fig.add_subplot()
-    fig.subplots_adjust(left=0.17, right=0.95, bottom=0.14, top=0.92)
-    plot_auto_mac(ident, ax)
-    return fig
+    return _one_axes_figure(plot_auto_mac, ident, (6, 5), (0.17, 0.95, 0.14, 0.92))
 
 
 def mode_shapes_figure(ident):

@@ -184,9 +184,8 @@ def test_more_calls_than_processes_is_refused():
             helper.run([(pow, (2, 2)), (pow, (2, 3))])
 
 
+@fork_only
 def test_a_dead_helper_is_an_error_not_a_hang(monkeypatch):
-    if not hasattr(os, "fork"):
-        pytest.skip("no fork")
     with Prepared(lambda: None) as helper:
         os.kill(helper._pid, signal.SIGKILL)
         with pytest.raises(WorkerError, match="helper process"):

@@ -23,7 +23,7 @@ import sys
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, optimize, special
+from scipy import linalg, optimize
 
 from sample_data import beam_fe
 
@@ -85,16 +85,11 @@ def tail_at(r: Rod, x_m, omega_band) -> float:
     return float((r.twist([x_m], up)[0] ** 2 / r.omega[up] ** 2).sum())
 
 
-def _law_tail(omega_id, amp_id):
-    n = len(omega_id)
-    return special.polygamma(1, n + 1) / (omega_id.max() / n) ** 2 * float(np.mean(amp_id))
-
-
 def main():          # pragma: no cover - a measurement, printed
     from scipy import linalg as la
 
     from impact.shapes import shape_field
-    from impact.whatif.residual import twist_family
+    from impact.whatif.residual import family_tail, twist_family
     from sample_data import racket_truth as rt
     from tests.support import whatif_truth as wt
     for band in (1000.0, 1400.0, 2000.0):
@@ -120,9 +115,10 @@ def main():          # pragma: no cover - a measurement, printed
             up = np.sqrt(lam) > 2 * np.pi * band
             true = float((beam_fe.linear_interp(edges, vec[:, up], np.array([xc]))[0] ** 2 / lam[up]).sum())
             amp = beam_fe.linear_interp(edges, vec[:, ~up], np.array([xc]))[0] ** 2
+            law = float(family_tail(np.sqrt(lam[~up]), np.ones((~up).sum(), bool)) @ amp)   # the toolkit's law
             print(f"{band:6.0f} Hz  {name:18s} twist modes {int(tw.sum())}  frequencies fit within "
                   f"{misfit * 100:5.2f} %  rod tail / truth {tail_at(r, xc, 2 * np.pi * band) / true:5.2f}  "
-                  f"law / truth {_law_tail(np.sqrt(lam[~up]), amp) / true:5.2f}")
+                  f"law / truth {law / true:5.2f}")
 
 
 if __name__ == "__main__":

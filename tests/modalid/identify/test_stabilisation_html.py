@@ -56,12 +56,19 @@ out.frf = gd._fullData.filter(t => t.meta && t.meta.role === "frf").map(t => t.x
 """
 
 
-def test_the_page_holds_every_pole_of_the_diagram(ident, tmp_path):
-    page = tmp_path / "stabilisation.html"
-    write_stabilisation_html(ident, page)
-    out = run_page(page, JS, tmp_path / "browser")
+def _opened(write, ident, name, js, tmp_path) -> dict:
+    """The page ``name`` written by ``write(ident, path)``, run in Chromium with ``js``: its report, which
+    must hold no exception and no console error."""
+    page = tmp_path / name
+    write(ident, page)
+    out = run_page(page, js, tmp_path / "browser")
     assert "exception" not in out, out.get("exception")
     assert out["errors"] == []
+    return out
+
+
+def test_the_page_holds_every_pole_of_the_diagram(ident, tmp_path):
+    out = _opened(write_stabilisation_html, ident, "stabilisation.html", JS, tmp_path)
     d = ident.diagram
     got = sorted(out["poles"], key=lambda p: p[2])
     assert [int(p[2]) for p in got] == list(range(d.frequency_hz.size))     # every pole, once
@@ -91,11 +98,7 @@ out.title = gd.layout.title.text;
 def test_the_frf_page_holds_every_frf_and_its_synthesis_and_the_menu_shows_each(ident, tmp_path):
     from modalid.identify.plots import frf_fit_pairs
     from modalid.identify.plots_html import write_frf_fit_html
-    page = tmp_path / "frf_fit.html"
-    write_frf_fit_html(ident, page)
-    out = run_page(page, FRF_JS, tmp_path / "browser")
-    assert "exception" not in out, out.get("exception")
-    assert out["errors"] == []
+    out = _opened(write_frf_fit_html, ident, "frf_fit.html", FRF_JS, tmp_path)
     pairs = frf_fit_pairs(ident.frf_set)
     rf, s = ident.residue_fit, ident.frf_set
     mask = np.isin(s.frequency_hz, rf.frequency_hz)
