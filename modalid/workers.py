@@ -29,6 +29,7 @@ import sys
 import threading
 import time
 import traceback
+from typing import NamedTuple
 
 PR_SET_PDEATHSIG = 1
 WATCHDOG_PERIOD_S = 0.5
@@ -66,12 +67,12 @@ def die_with_parent(parent_pid: int) -> None:
 _HELD = frozenset({signal.SIGINT, signal.SIGTERM})
 
 
-class Held(tuple):
-    """What :func:`signals_held` yields: (mask, ignored) -- the signal mask to restore in a new process, and the
-    held signals the command ignores (SIG_IGN), which the new process ignores too."""
+class Held(NamedTuple):
+    """What :func:`signals_held` yields: the signal mask to restore in a new process, and the held signals the
+    command ignores (SIG_IGN), which the new process ignores too."""
 
-    mask = property(lambda self: self[0])
-    ignored = property(lambda self: self[1])
+    mask: frozenset
+    ignored: frozenset
 
 
 @contextlib.contextmanager
@@ -97,7 +98,7 @@ def signals_held(sigs=_HELD):
     ignored = frozenset(s for s in sigs if (handlers[s] if main else signal.getsignal(s)) == signal.SIG_IGN)
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
     try:
-        yield Held((mask, ignored))
+        yield Held(mask, ignored)
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for sig, handler in handlers.items():

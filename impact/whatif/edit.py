@@ -157,7 +157,7 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
         new_f, new_z = mod.modal.natural_frequency_hz, mod.modal.damping_ratio
         base_f, base_z = base_f[mod.base_index], base_z[mod.base_index]
         notes.append(_truncation_note(mod))
-        for m, img in zip([m for m in masses if m.mass_kg > 0], mod.near_image):
+        for m, img in zip(masses, mod.near_image):
             if img:
                 notes.append(f"note: the mass at ({m.x_m:g}, {m.y_m:g}) m takes its mode shapes from the mirror "
                              f"image across the long axis of a measured point (every mode is even or odd "

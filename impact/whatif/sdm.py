@@ -128,8 +128,8 @@ class Modification:
         The new modes in the modification's basis (:func:`modification_basis`): 3 rigid-body, N
         identified, r residual pseudo-coordinates; v^T M~ v = I.
     near_image : ndarray of bool (n_masses,)
-        True for a mass whose nearest point of the shape field is a mirror image of a measured
-        point across the long axis (:mod:`impact.mirror`), not a measured point.
+        For each mass given (zero ones included), True when its nearest point of the shape field is a
+        mirror image of a measured point across the long axis (:mod:`impact.mirror`), not a measured point.
     """
 
     modal: ModalModel | None
@@ -211,7 +211,8 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     InputError
         Shapes that are not mass-normalised.
     """
-    masses = [m for m in masses if m.mass_kg > 0]
+    given = list(masses)
+    masses = [m for m in given if m.mass_kg > 0]
     if modal is None or modal.n_modes == 0:
         return Modification(modal, np.zeros(0, int), np.zeros(0), N_RIGID, float("nan"))
     n = modal.n_modes
@@ -249,8 +250,8 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     trunc = np.max([np.abs(w / omega_new - 1) for w, _ in solved[1:]], axis=0)
     sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
     shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
-    d2 = ((xy[:, None, :] - field.point_xy_m[None, :, :]) ** 2).sum(-1)
-    near_image = field.mirrored_mask[np.argmin(d2, axis=1)]
+    at = np.array([[m.x_m, m.y_m] for m in given])                      # every mass given, zero ones too
+    near_image = field.mirrored_mask[np.argmin(((at[:, None, :] - field.point_xy_m[None]) ** 2).sum(-1), axis=1)]
     return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image)
 
 
