@@ -96,8 +96,20 @@ def _truncation_note(mod: Modification) -> str:
     eps = float(np.max(mod.mass_loading)) if mod.mass_loading.size else 0.0
     return (f"note: modes by structural dynamic modification in a basis of 3 rigid-body + {n} identified "
             f"mode(s) (to {mod.highest_mode_hz:.0f} Hz), with the residual flexibility of the modes above "
-            f"estimated at the masses (docs/whatif.rst); good while the mass loading is small "
+            f"estimated at the masses ({_tail_words(mod)}; docs/whatif.rst); good while the mass loading is small "
             f"(largest m phi^2 = {eps:.3f} of a modal mass)")
+
+
+def _tail_words(mod: Modification) -> str:
+    """Where the twist family's left-out flexibility came from, in words."""
+    fit = mod.rod
+    if mod.twist_tail == "rod":
+        return (f"the twist modes' from a free rod fitted to the {fit.n_fitted} identified ones, their frequencies "
+                f"within {fit.frequency_misfit:.2%}; the bending modes' by the asymptotic law")
+    if mod.twist_tail == "law" and fit is not None:
+        return (f"by the asymptotic laws: a rod fitted to the {fit.n_fitted} twist modes missed them by "
+                f"{fit.frequency_misfit:.1%} in frequency, {fit.shape_misfit:.0%} in shape")
+    return "by the asymptotic laws"
 
 
 def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=None, base_file=None,
@@ -170,7 +182,8 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
               "modal_method": "structural dynamic modification in modal coordinates (3 rigid-body + "
                               f"{0 if model.modal is None else model.modal.n_modes} identified modes + the "
                               "estimated residual flexibility of the modes above them at the masses, "
-                              "impact.whatif.residual)"}
+                              "impact.whatif.residual)" + ("" if mod is None or mod.twist_tail is None
+                                                           else f"; {_tail_words(mod)}")}
     prov = dataclasses.replace(model.provenance, edits=tuple(model.provenance.edits) + (record,))
     # the bootstrap replicas describe the measured racket's modes and string bed: not the variant's
     modal_reps = model.modal_replicas if mod is None else None

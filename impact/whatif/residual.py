@@ -19,9 +19,24 @@ Method
 ------
 The identified modes are sorted into the two families of an out-of-plane racket mode
 (:func:`twist_family`): TWIST (the shape odd across the long axis, w = y theta(x), a rod's
-modes) and BEND (even, w = v(x), a beam's).  Each family is continued above its highest
-identified mode by the asymptotic law of its kind, counting the identified modes of the
-family as its first N_f:
+modes) and BEND (even, w = v(x), a beam's).
+
+Twist: a free rod fitted to the identified twist modes and to I_GX (:mod:`impact.whatif.rod`),
+when it reproduces them (:attr:`impact.whatif.rod.RodFit.ok`); its own modes above the fitted
+ones are the left-out ones, so that
+
+.. math::
+
+    R_{twist}(x, x') = y\\, y' \\sum_{r > N_t} \\frac{\\theta_r(x) \\theta_r(x')}{\\omega_r^2}, \\qquad
+    R_{2, twist}(x, x') = y\\, y' \\sum_{r > N_t} \\frac{\\theta_r(x) \\theta_r(x')}{\\omega_r^4},
+
+the second the racket's own mass moving in the static deflection of the left-out modes (their
+residual mass, the second-order term of the static correction).  On the FE racket truths of the
+tests it is within 0.88-1.25 of the truth's twist tail at the head's centre with modes to 1-2 kHz
+(:data:`ROD_FACTOR`).
+
+Otherwise, and for the bend family, each family is continued above its highest identified mode by
+the asymptotic law of its kind, counting the identified modes of the family as its first N_f:
 
 * twist (a free rod): omega_n = n Delta, Delta = omega_{N_f} / N_f;
   tail T = sum_{n > N_f} 1 / omega_n^2 = psi_1(N_f + 1) / Delta^2;
@@ -38,24 +53,38 @@ ones' shapes, each identified mode standing for 1 / N_f of the family's tail:
 symmetric positive semi-definite, with the sign structure of each family (tape at 3 and 9
 o'clock: the twist residuals of the two pieces cancel in their sum, the bending ones add).
 Against the finite-element racket truths of the tests it is within a factor of about 0.6-1.9
-of the true residual at the rim with modes to 1.5-2 kHz (docs/whatif.rst), so the frequency
-change it brings is uncertain by as much: :func:`impact.whatif.sdm.modify` reports, as the
-truncation error of each new frequency, the change when R is halved or doubled.
+of the true residual (docs/whatif.rst, :data:`LAW_FACTOR`).  The law's second-order term is not
+added: measured, it took the throat and the handle further below the truth (the law's bending
+tail is up to twice the true one there) and gained nothing at the rim.
+
+:func:`impact.whatif.sdm.modify` reports, as the truncation error of each new frequency, the
+larger change when each family's tail is divided or multiplied by its factor.
 
 References
 ----------
 R. H. MacNeal, "A hybrid method of component mode synthesis", Computers & Structures 1 (1971)
 581-601: residual flexibility of the left-out modes as static pseudo-coordinates.
+S. Rubin, "Improved component-mode representation for structural dynamic analysis", AIAA J. 13
+(1975) 995-1006: the residual inertia of the left-out modes (the second-order term).
 L. Meirovitch, *Fundamentals of Vibrations*, McGraw-Hill (2001), ch. 8: the free-free rod
 (omega_n = n pi c / L) and the free-free beam (beta_n L = 4.730, 7.853, ... ~ (n + 1/2) pi).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy import special
 
+from impact.whatif import rod as rod_fit
+from impact.whatif.rod import RodFit
+
 #: model points within this of the long axis (|y|) say nothing about twist [m]
 AXIS_M = 0.005
+#: the law's tail is taken good within this factor either way (0.6-1.9 of the FE truths', module doc)
+LAW_FACTOR = 2.0
+#: the fitted rod's within this (0.88-1.25 of the FE truths' at the head's centre, :mod:`impact.whatif.rod`)
+ROD_FACTOR = 1.3
 
 
 def twist_family(field, point_xy_m) -> np.ndarray:
@@ -94,8 +123,76 @@ def family_tail(omega, twist) -> np.ndarray:
     return share
 
 
-def residual_flexibility(field, point_xy_m, omega, mass_xy_m):
-    """Estimated residual flexibility at the masses and between the model points and the masses.
+@dataclass(frozen=True)
+class Tail:
+    """One family's left-out modes at the masses (m of them) and the model points (n of them).
+
+    Attributes
+    ----------
+    masses : (m, m)          residual flexibility R between the masses [m/N]
+    points : (n, m)          R from the masses to the model points [m/N]
+    second_order : (m, m)    its second-order term, sum over the left-out modes of phi phi^T / omega^4 [m s^2/N]
+    factor : float           the estimate is taken good within this factor either way [-]
+    source : str             "rod" (:mod:`impact.whatif.rod`), "law" (module doc) or "none"
+    """
+
+    masses: np.ndarray
+    points: np.ndarray
+    second_order: np.ndarray
+    factor: float
+    source: str
+
+
+@dataclass(frozen=True)
+class Residual:
+    """The estimated residual of the left-out modes at the masses: the twist and the bend families' tails.
+
+    Attributes
+    ----------
+    twist, bend : Tail
+    rod : impact.whatif.rod.RodFit or None   the rod fitted to the twist modes, used or not (its ``ok``)
+    """
+
+    twist: Tail
+    bend: Tail
+    rod: RodFit | None = None
+
+    def scaled(self, k=0):
+        """(masses, points, second_order): the two tails summed, each times its factor ** k (k = -1, 0, 1)."""
+        parts = [(t.factor ** k, t) for t in (self.twist, self.bend)]
+        return tuple(sum(f * getattr(t, name) for f, t in parts) for name in ("masses", "points", "second_order"))
+
+
+def twist_rod(modal, props, twist) -> RodFit | None:
+    """The rod fitted to a modal model's twist modes (:func:`impact.whatif.rod.fit_rod`), or None when fewer
+    than :data:`impact.whatif.rod.MIN_MODES` or no measured point off the long axis.  Cached by the model's
+    content (a what-if builds its modification three times)."""
+    xy = np.asarray(modal.point_xy_m, float)
+    off = np.abs(xy[:, 1]) > rod_fit.AXIS_M
+    tw = np.asarray(twist, bool)
+    if tw.sum() < rod_fit.MIN_MODES or off.sum() < 2:
+        return None
+    omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)[tw]
+    phi = np.asarray(modal.mode_shape, float)[off][:, tw]
+    order = np.argsort(omega, kind="stable")
+    key = (float(props.length_m), float(props.inertia_long_axis_kg_m2), omega[order].tobytes(),
+           xy[off].tobytes(), phi[:, order].tobytes())
+    return _cached_rod(key, props.length_m, props.inertia_long_axis_kg_m2, omega[order], xy[off], phi[:, order])
+
+
+_ROD_CACHE: dict = {}
+
+
+def _cached_rod(key, length, inertia, omega, xy, phi):
+    if key not in _ROD_CACHE:
+        if len(_ROD_CACHE) > 16:
+            _ROD_CACHE.clear()
+        _ROD_CACHE[key] = rod_fit.fit_rod(length, inertia, omega, xy, phi)
+    return _ROD_CACHE[key]
+
+
+def residual_flexibility(field, point_xy_m, omega, mass_xy_m, *, twist=None, rod=None) -> Residual:
+    """Estimated residual of the left-out modes at the masses and between the model points and the masses.
 
     Parameters
     ----------
@@ -104,13 +201,28 @@ def residual_flexibility(field, point_xy_m, omega, mass_xy_m):
     point_xy_m : (n_points, 2)   the model points [m]
     omega : (N,)                 the identified angular frequencies [rad/s]
     mass_xy_m : (n_masses, 2)    the masses' points [m]
+    twist : (N,) bool, optional  the twist family (default :func:`twist_family`)
+    rod : impact.whatif.rod.RodFit, optional
+        The rod fitted to the twist modes (:func:`twist_rod`): when it fits (``rod.ok``), the twist
+        family's tail is its modes above the fitted ones, within :data:`ROD_FACTOR`; otherwise the
+        law's, within :data:`LAW_FACTOR`.
 
     Returns
     -------
-    r_masses : (n_masses, n_masses)   R between the masses [m/N]
-    r_points : (n_points, n_masses)   R from the masses to the model points [m/N]
+    Residual
     """
-    share = family_tail(omega, twist_family(field, point_xy_m))
-    phi_m = field(np.asarray(mass_xy_m, float).reshape(-1, 2))
-    phi_p = field(np.asarray(point_xy_m, float).reshape(-1, 2))
-    return (phi_m * share) @ phi_m.T, (phi_p * share) @ phi_m.T
+    mxy, pxy = np.asarray(mass_xy_m, float).reshape(-1, 2), np.asarray(point_xy_m, float).reshape(-1, 2)
+    tw = twist_family(field, pxy) if twist is None else np.asarray(twist, bool)
+    share = family_tail(omega, tw)
+    phi_m, phi_p = field(mxy), field(pxy)
+
+    def law(sel, source):                        # no second-order term (module doc)
+        s = np.where(sel, share, 0.0)
+        return Tail((phi_m * s) @ phi_m.T, (phi_p * s) @ phi_m.T, np.zeros((len(mxy), len(mxy))),
+                    LAW_FACTOR, source if sel.any() else "none")
+
+    if rod is not None and rod.ok:
+        twist_tail = Tail(rod.tail(mxy, mxy), rod.tail(pxy, mxy), rod.tail(mxy, mxy, order=2), ROD_FACTOR, "rod")
+    else:
+        twist_tail = law(tw, "law")
+    return Residual(twist_tail, law(~tw, "law"), rod)

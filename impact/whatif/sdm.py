@@ -40,22 +40,26 @@ points, R.  On the N modes alone the result is their Rayleigh-Ritz approximation
 frequency an upper bound -- 1.3-1.6 % too high for 15 g of tape at 3 and 9 o'clock with modes
 to 2 kHz, where a point inertia loads a twisting frame.  R is estimated at the masses
 (:mod:`impact.whatif.residual`) and added as r static pseudo-coordinates [MacNeal1971]: with
-R = U diag(s) U^T, coordinates p of no mass of their own whose displacement at the masses is
-c_j u_j p_j and whose stiffness is c_j^2 / s_j, so that a static force f at the masses deflects
-them by R f on top of the identified modes (c_j = 1 / sqrt(u_j^T diag(m) u_j) keeps their mass
-block at 1, whatever the size of R: :func:`modification_basis`):
+R = U diag(s) U^T, coordinates p whose displacement at the masses is c_j u_j p_j and whose
+stiffness is c_j^2 / s_j, so that a static force f at the masses deflects them by R f on top of
+the identified modes (c_j = 1 / sqrt(u_j^T diag(m) u_j) keeps the masses' block at 1, whatever
+the size of R: :func:`modification_basis`).  Their own mass is the racket's moving in those
+static deflections, M_r = F^T R_2 F with F = U C S^-1 their static forces and R_2 the
+second-order term of the left-out modes (sum of phi phi^T / omega^4: the residual inertia
+[Rubin1975]), zero where R comes from the asymptotic laws:
 
 .. math::
 
     \\psi = [\\psi_{rigid}\\; \\phi\\; U C], \\quad
-    \\tilde M = \\mathrm{diag}(I_{3+N}, 0_r) + \\sum_i m_i \\psi_i \\psi_i^T, \\quad
+    \\tilde M = \\mathrm{diag}(I_{3+N}, M_r) + \\sum_i m_i \\psi_i \\psi_i^T, \\quad
     \\tilde K = \\mathrm{diag}(0_3, \\omega^2, C^2 S^{-1}).
 
 The r extra eigenvalues are the masses on the residual flexibility alone, far above the band,
 and are dropped (the N modes descending from the identified ones are kept by an assignment on
-their flexible components).  The estimate of R is uncertain by a factor of about two, so the
-truncation error of each new frequency is its change when R is halved or doubled.  The mass
-loading of mode k, epsilon_k = sum_i m_i phi_k(x_i, y_i)^2 (the added fraction of its modal
+their flexible components).  Each family's estimate is uncertain by a factor (1.3 for the twist
+of a fitted rod, 2 for an asymptotic law: :mod:`impact.whatif.residual`), so the truncation error
+of each new frequency is its larger change when every tail is divided or multiplied by its factor.
+The mass loading of mode k, epsilon_k = sum_i m_i phi_k(x_i, y_i)^2 (the added fraction of its modal
 mass), measures how far the modification reaches; the first-order frequency change is
 f'_k ~ f_k / sqrt(1 + epsilon_k).
 
@@ -67,6 +71,8 @@ P. Wallack, P. Skoog, M. Richardson, "Simultaneous structural dynamics modificat
 Proc. IMAC VI (1988): point-mass modifications as an eigenproblem in modal coordinates.
 R. H. MacNeal, "A hybrid method of component mode synthesis", Computers & Structures 1 (1971)
 581-601: the residual flexibility of the left-out modes.
+S. Rubin, "Improved component-mode representation for structural dynamic analysis", AIAA J. 13
+(1975) 995-1006: their residual inertia.
 D. J. Ewins, *Modal Testing: Theory, Practice and Application*, 2nd ed., Research Studies
 Press (2000): residual terms of a truncated modal model.
 """
@@ -83,12 +89,9 @@ from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M, shape_field
 from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
 from impact.shape_error import field_sigma
-from impact.whatif.residual import residual_flexibility
+from impact.whatif.residual import residual_flexibility, twist_family, twist_rod
 
 N_RIGID = 3
-#: the estimated residual flexibility is taken good within this factor (:mod:`impact.whatif.residual`):
-#: the truncation error of a new frequency is its change when the residual is divided or multiplied by it
-RESIDUAL_FACTOR = 2.0
 #: pseudo-coordinates of the residual flexibility below this fraction of its largest eigenvalue are dropped
 RESIDUAL_RANK_RTOL = 1e-8
 #: ... and those that change the top frequency by less than this, relative (m s omega_N^2): nothing to add,
@@ -119,8 +122,8 @@ class Modification:
         The highest identified frequency: the truncation of the basis [Hz] (NaN without modes).
     truncation_error : ndarray (n_modes,)
         Estimated relative frequency error of each new mode from the truncation [-], >= 0, either
-        way: the change of the frequency when the estimated residual flexibility is halved or
-        doubled (:data:`RESIDUAL_FACTOR`, :mod:`impact.whatif.residual`).
+        way: the larger change of the frequency when each family's estimated residual is divided or
+        multiplied by its factor (:data:`impact.whatif.residual.ROD_FACTOR`, ``LAW_FACTOR``).
     shape_error : ndarray (n_modes,)
         Estimated standard deviation of each new frequency, relative [-], from the error of the
         interpolated shapes at the masses (:func:`shape_frequency_error`).
@@ -130,6 +133,11 @@ class Modification:
     near_image : ndarray of bool (n_masses,)
         For each mass given (zero ones included), True when its nearest point of the shape field is a
         mirror image of a measured point across the long axis (:mod:`impact.mirror`), not a measured point.
+    twist_tail : str or None
+        Where the twist family's residual came from: "rod" (a rod fitted to the twist modes,
+        :mod:`impact.whatif.rod`), "law" (the asymptotic law), "none" (no twist mode); None: no residual.
+    rod : impact.whatif.rod.RodFit or None
+        The rod fitted to the twist modes, used or not (its ``ok``).
     """
 
     modal: ModalModel | None
@@ -141,6 +149,8 @@ class Modification:
     shape_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     coordinates: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
     near_image: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
+    twist_tail: str | None = None
+    rod: object = None
 
 
 def rigid_shapes(props, xy_m) -> np.ndarray:
@@ -227,9 +237,22 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     field = shape_field(modal)                   # one field for the shapes at the masses and the residual
     phi_m = shapes_at_points(modal, props, xy, warn=warn, field=field)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    psi, at_points, stiffness = modification_basis(modal, props, xy, phi_m, residual=residual, mass_kg=mk,
-                                                   field=field)
-    solved = [_solve(psi, mk, omega, n, stiffness, k) for k in (1.0, 1.0 / RESIDUAL_FACTOR, RESIDUAL_FACTOR)]
+    tail = None
+    if residual:
+        twist = twist_family(field, modal.point_xy_m)
+        tail = residual_flexibility(field, modal.point_xy_m, omega, xy, twist=twist,
+                                    rod=twist_rod(modal, props, twist))
+    # the estimate, and each family's tail divided and multiplied by its factor (the truncation error)
+    solved = []
+    for k in (0, -1, 1):
+        psi, at_points, stiffness, pseudo_mass = modification_basis(modal, props, xy, phi_m, residual=tail,
+                                                                    mass_kg=mk, field=field, scale=k)
+        solved.append(_solve(psi, mk, omega, n, stiffness, pseudo_mass))
+        if k == 0:
+            psi0, at_points0 = psi, at_points
+        if tail is None:
+            break
+    psi, at_points = psi0, at_points0
     omega_new, vec = solved[0]
     damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega,
                               np.zeros(psi.shape[1] - N_RIGID - n)])
@@ -247,57 +270,78 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
                               mode_shape=shape_new, mass_normalised=True, extras={})
     loading = (phi_m ** 2 * mk[:, None]).sum(axis=0)
     u = psi @ vec                                                            # new shapes at the masses
-    trunc = np.max([np.abs(w / omega_new - 1) for w, _ in solved[1:]], axis=0)
+    trunc = (np.max([np.abs(w / omega_new - 1) for w, _ in solved[1:]], axis=0) if len(solved) > 1
+             else np.zeros(n))
     sigma = field_sigma(modal.point_xy_m, modal.mode_shape, modal.face_mask, xy)
     shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
     at = np.array([[m.x_m, m.y_m] for m in given])                      # every mass given, zero ones too
     near_image = field.mirrored_mask[np.argmin(((at[:, None, :] - field.point_xy_m[None]) ** 2).sum(-1), axis=1)]
-    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image)
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image,
+                        None if tail is None else tail.twist.source, None if tail is None else tail.rod)
 
 
-def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None, field=None):
-    """The modification's basis at the masses and at the model points, and its pseudo-coordinates' stiffness.
+def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True, mass_kg=None, field=None,
+                       scale=0):
+    """The modification's basis at the masses and at the model points, and its pseudo-coordinates' stiffness and mass.
 
     The rigid-body modes (:func:`rigid_shapes`), the N identified modes and r static
-    pseudo-coordinates of the residual flexibility R at the masses
-    (:func:`impact.whatif.residual.residual_flexibility`), with no mass of their own (module doc).
+    pseudo-coordinates of the residual R at the masses (:mod:`impact.whatif.residual`; module doc).
     With R = U diag(s) U^T, pseudo-coordinate j has the shape c_j u_j at the masses, c_j R_pm u_j / s_j
-    at the model points and the stiffness c_j^2 / s_j (a static flexibility s_j u_j u_j^T), scaled by
-    c_j = 1 / sqrt(u_j^T diag(m) u_j) so that its block of the mass matrix is 1 and the eigenproblem
-    stays well conditioned however small R is.  An s_j below :data:`RESIDUAL_RANK_RTOL` of the largest,
-    or one whose frequency change m s_j omega_N^2 is below :data:`RESIDUAL_MIN_EFFECT`, is dropped;
-    ``residual=False``: none.  ``mass_kg``: the masses (default 1 kg each); ``field``: the model's
-    :class:`impact.shapes.ShapeField` when the caller has built it.
+    at the model points, the stiffness c_j^2 / s_j (a static flexibility s_j u_j u_j^T) and the mass
+    block C S^-1 U^T R_2 U S^-1 C of the racket's own mass moving in those static shapes (R_2 the
+    second-order term), scaled by c_j = 1 / sqrt(u_j^T diag(m) u_j) so that the masses' block is 1 and
+    the eigenproblem stays well conditioned however small R is.  An s_j below :data:`RESIDUAL_RANK_RTOL`
+    of the largest, or one whose frequency change m s_j omega_N^2 is below :data:`RESIDUAL_MIN_EFFECT`,
+    is dropped.
+
+    Parameters
+    ----------
+    residual : bool or impact.whatif.residual.Residual
+        True: estimate it here; False or None: none (the identified modes alone); a Residual: that one.
+    mass_kg : (n_masses,), optional   the masses (default 1 kg each) [kg]
+    field : impact.shapes.ShapeField, optional   the model's field when the caller has built it
+    scale : int
+        Each family's tail times its factor ** scale (:meth:`impact.whatif.residual.Residual.scaled`).
 
     Returns
     -------
     psi : ndarray (n_masses, 3 + N + r)        at the masses [1/sqrt(kg)]
     at_points : ndarray (n_points, 3 + N + r)  at the model points [1/sqrt(kg)]
     stiffness : ndarray (r,)                   of the pseudo-coordinates [1/s^2]
+    pseudo_mass : ndarray (r, r)               the racket's own mass in them [-]
     """
     xy = np.asarray(xy_m, float).reshape(-1, 2)
     field = shape_field(modal) if field is None else field
     phi_m = shapes_at_points(modal, props, xy, warn=False, field=field) if phi_at_masses is None else phi_at_masses
     mk = np.ones(len(xy)) if mass_kg is None else np.asarray(mass_kg, float)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    r_mm, r_pm = residual_flexibility(field, modal.point_xy_m, omega, xy)
+    if residual is True:
+        twist = twist_family(field, modal.point_xy_m)
+        residual = residual_flexibility(field, modal.point_xy_m, omega, xy, twist=twist,
+                                        rod=twist_rod(modal, props, twist))
+    if residual is None or residual is False:
+        r_mm, r_pm, r_2 = np.zeros((len(xy), len(xy))), np.zeros((len(modal.point_xy_m), len(xy))), np.zeros((len(xy),) * 2)
+    else:
+        r_mm, r_pm, r_2 = residual.scaled(scale)
     s, vecs = np.linalg.eigh(0.5 * (r_mm + r_mm.T))
     m_dir = (vecs ** 2 * mk[:, None]).sum(axis=0)                     # u_j^T diag(m) u_j [kg]
     keep = np.zeros(s.size, bool)
-    if residual and s.size and s.max() > 0:
+    if s.size and s.max() > 0:
         keep = (s > RESIDUAL_RANK_RTOL * float(s.max())) & (m_dir * s * float(omega.max()) ** 2 > RESIDUAL_MIN_EFFECT)
     u, s, c = vecs[:, keep], s[keep], 1.0 / np.sqrt(m_dir[keep])
     psi = np.hstack([rigid_shapes(props, xy), phi_m, u * c])
     at_points = np.hstack([rigid_shapes(props, modal.point_xy_m), modal.mode_shape, r_pm @ u * (c / s)])
-    return psi, at_points, c ** 2 / s
+    force = u * (c / s)                                                # the static forces of the pseudo-coordinates
+    pseudo_mass = force.T @ (0.5 * (r_2 + r_2.T)) @ force
+    return psi, at_points, c ** 2 / s, pseudo_mass
 
 
-def _solve(psi, mk, omega, n, stiffness, scale=1.0):
-    """(omega', v): the N new modes of the modified racket in the basis ``psi`` (module doc), the residual
-    flexibility scaled by ``scale`` (its pseudo-coordinates' stiffness divided by it)."""
+def _solve(psi, mk, omega, n, stiffness, pseudo_mass=None):
+    """(omega', v): the N new modes of the modified racket in the basis ``psi`` (module doc)."""
     n_res = psi.shape[1] - N_RIGID - n
-    m_tilde = np.diag(np.concatenate([np.ones(N_RIGID + n), np.zeros(n_res)])) + (psi.T * mk) @ psi
-    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2, np.asarray(stiffness, float) / scale]))
+    own = np.zeros((n_res, n_res)) if pseudo_mass is None else np.asarray(pseudo_mass, float)
+    m_tilde = linalg.block_diag(np.eye(N_RIGID + n), own) + (psi.T * mk) @ psi
+    k_tilde = np.diag(np.concatenate([np.zeros(N_RIGID), omega ** 2, np.asarray(stiffness, float)]))
     lam, vec = linalg.eigh(k_tilde, m_tilde)
     lam, vec = lam[N_RIGID:], vec[:, N_RIGID:]
     # the N modes descending from the identified ones (the others are the masses on the residual

@@ -61,7 +61,7 @@ def test_uniform_rod_twist_residual_is_exact_at_the_free_end():
     field = shape_field(model)
     assert twist_family(field, xy).all()
     mass = np.array([[L_M, 0.1]])
-    r, r_pts = residual_flexibility(field, xy, k * w1, mass)
+    r, r_pts, _ = residual_flexibility(field, xy, k * w1, mass).scaled()
     exact = 0.1 ** 2 * (2 / INERTIA_KG_M2) * _series(lambda n: n * w1, n_modes)
     np.testing.assert_allclose(r[0, 0], exact, rtol=1e-6)
     # between the model points and the mass: the same sum over the identified shapes (symmetric in them)
@@ -84,7 +84,7 @@ def test_uniform_beam_bending_residual_at_the_free_end():
     omega = c * roots ** 2
     field = shape_field(_model(xy, shapes, omega))
     assert not twist_family(field, xy).any()
-    r, _ = residual_flexibility(field, xy, omega, [[L_M, 0.0]])
+    r, _, _ = residual_flexibility(field, xy, omega, [[L_M, 0.0]]).scaled()
     # the true left-out modes: beta_n L = (n + 1/2) pi to 1e-7 from n = 5 (cos cosh = 1)
     exact = (4 / MASS_KG) * _series(lambda n: c * ((n + 0.5) * np.pi) ** 2, len(roots))
     np.testing.assert_allclose(r[0, 0], exact, rtol=1e-3)
@@ -103,7 +103,7 @@ def test_families_and_the_residual_at_3_and_9_oclock_against_the_fe_truth(varian
     kinds = np.array(tr.kind[:m.n_modes]) == "torsion"
     np.testing.assert_array_equal(twist_family(field, m.point_xy_m), kinds)
     xy = np.array([[x, y] for _, x, y in wt.lead_places(folder)["3 and 9 o'clock"]])
-    r, _ = residual_flexibility(field, m.point_xy_m, 2 * np.pi * m.natural_frequency_hz, xy)
+    r, _, _ = residual_flexibility(field, m.point_xy_m, 2 * np.pi * m.natural_frequency_hz, xy).scaled()
     truth = wt.residual_truth(spec, xy)
     ratio = np.diag(r) / np.diag(truth)
     assert np.all((ratio > 0.5) & (ratio < 2.0)), (variant, ratio)

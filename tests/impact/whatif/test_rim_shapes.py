@@ -136,8 +136,8 @@ PLACES = ("12 o'clock", "3 and 9 o'clock", "10 and 2 o'clock", "throat", "handle
           "12 + throat + handle")
 #: the largest error of the first five modes measured at 15 g on the rackets of whatif_truth.VARIANTS
 #: (docs/whatif.rst), with a margin for the other rackets and masses tried here
-TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.004, "10 and 2 o'clock": 0.003, "throat": 0.003,
-             "handle": 0.003, "12 + 3 and 9": 0.004, "12 + throat + handle": 0.003}
+TOLERANCE = {"12 o'clock": 0.003, "3 and 9 o'clock": 0.003, "10 and 2 o'clock": 0.003, "throat": 0.003,
+             "handle": 0.003, "12 + 3 and 9": 0.003, "12 + throat + handle": 0.003}
 
 
 @pytest.mark.parametrize("place", PLACES)
@@ -158,26 +158,26 @@ def test_lead_tape_at_every_place_against_the_fe_truth(rim_models, place, grams)
 
 
 @pytest.mark.parametrize("variant", sorted(wt.VARIANTS))
-def test_done_when_tip_three_nine_throat_on_rackets_not_in_sample_data(variant):
-    """5-15 g at the tip and at the throat: the first five modes within 0.3 % of the FE truth, MAC > 0.98;
-    at 3 and 9 o'clock within 0.3 % up to 10 g, and within 0.35 % to 15 g, 2 mm inside the measured rim points
-    and on them (0.31-0.32 % measured on the worst racket: the estimated residual, docs/whatif.rst)."""
+@pytest.mark.parametrize("layout, band_hz", [("rim", 2000.0), ("sample", 1000.0), ("sample", 1400.0)])
+def test_done_when_tip_three_nine_throat_on_rackets_not_in_sample_data(variant, layout, band_hz):
+    """5-15 g at the tip, at 3 and 9 o'clock (2 mm inside the frame's centre line, and on the rim points at 90
+    and 270 degrees) and at the throat: the first five modes within 0.3 % of the FE truth, MAC > 0.98, measured
+    around the rim to 2 kHz and at the sample campaigns' points to 1 and 1.4 kHz (0.18 % at most measured,
+    docs/whatif.rst; 0.75-1.22 % at 3 and 9 o'clock to 1-1.4 kHz before the fitted rod's twist tail)."""
     folder, changes = wt.VARIANTS[variant]
     s = wt.spec(folder, **changes)
-    model = wt.wide_model(folder, wt.solve(s), "rim")
-    for place, grams in (("12 o'clock", (5.0, 15.0)), ("throat", (5.0, 15.0)), ("3 and 9 o'clock", (5.0, 10.0, 15.0))):
-        for g in grams:
-            masses = [(w * g * 1e-3, x, y) for w, x, y in wt.lead_places(folder)[place]]
-            new, _ = _quiet_edits(model, masses)
-            e = wt.paired_errors(new.modal, wt.solve(s, masses))
-            tol = 0.0035 if g > 10.0 else 0.003
-            assert np.all(np.abs(e[:, 0]) < tol) and np.all(e[:, 1] > 0.98), (variant, place, g, e)
+    model = wt.wide_model(folder, wt.solve(s), layout, band_hz=band_hz)
     xc, _, bf, _, _ = wt.frame_geometry(folder)
-    for g in (5.0, 10.0, 15.0):
-        masses = [(g * 5e-4, xc, bf), (g * 5e-4, xc, -bf)]            # on the rim points at 90 and 270 degrees
-        new, _ = _quiet_edits(model, masses)
-        e = wt.paired_errors(new.modal, wt.solve(s, masses))
-        assert np.all(np.abs(e[:, 0]) < 0.0035) and np.all(e[:, 1] > 0.98), (variant, g, e)
+    places = dict(wt.lead_places(folder))
+    places["on the rim points"] = [(0.5, xc, bf), (0.5, xc, -bf)]
+    for place in ("12 o'clock", "throat", "3 and 9 o'clock", "on the rim points"):
+        for g in (5.0, 10.0, 15.0):
+            masses = [(w * g * 1e-3, x, y) for w, x, y in places[place]]
+            new, report = _quiet_edits(model, masses)
+            e = wt.paired_errors(new.modal, wt.solve(s, masses))
+            assert np.all(np.abs(e[:, 0]) < 0.003) and np.all(e[:, 1] > 0.98), (variant, place, g, e)
+            if place != "12 o'clock" and place != "throat":
+                assert report.modification.twist_tail == "rod", report.modification.rod
 
 
 def test_a_mass_on_a_measured_frame_point_uses_the_measured_shape(rim_models):
@@ -192,14 +192,17 @@ def test_a_mass_on_a_measured_frame_point_uses_the_measured_shape(rim_models):
     masses = check_masses(model.properties, [(0.01, x, y)])
     mod = modify(m, model.properties, masses, warn=False)
     # the same modification with the exact shapes at the mass, written out: the rigid-body and identified
-    # modes, and one static pseudo-coordinate of the residual flexibility r there (stiffness 1, no mass)
+    # modes, and one static pseudo-coordinate of the residual flexibility r there (stiffness 1, no mass: on
+    # the axis the fitted rod's twist, and its second-order term, are nil; the law's has none)
     from scipy import linalg
 
     from impact.whatif.residual import family_tail, twist_family
     from impact.whatif.sdm import rigid_shapes
     phi = tr.mode_shapes([x], [y])[:, tr.frequency_hz < wt.WIDE_BAND_HZ]
     omega = 2 * np.pi * m.natural_frequency_hz
-    r = float((phi[0] ** 2 * family_tail(omega, twist_family(field, m.point_xy_m))).sum())
+    assert y == 0.0
+    twist = twist_family(field, m.point_xy_m)
+    r = float((phi[0] ** 2 * family_tail(omega, twist)).sum())
     psi = np.hstack([rigid_shapes(model.properties, [[x, y]]), phi, [[np.sqrt(r)]]])
     n = m.n_modes
     K = np.diag(np.concatenate([np.zeros(3), omega ** 2, [1.0]]))

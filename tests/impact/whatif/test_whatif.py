@@ -5,6 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy import linalg
 
 from tests.support import whatif_truth as wt  # noqa: E402
 
@@ -101,10 +102,11 @@ def test_zero_mass_changes_nothing():
 def test_new_modes_are_mass_normalised_and_orthogonal_to_the_new_rigid_body():
     """With the masses, phi'^T M' phi' = I and the flexible modes carry no rigid-body momentum.
 
-    The racket's mass matrix in its own modal coordinates is the identity (the residual's
-    pseudo-coordinates have no mass), so with the basis psi at the masses and the new modes' coordinates
-    V: V^T (diag(I, 0) + sum m psi psi^T) V = I; the rigid-body momentum of mode k is the racket's
-    (sqrt(M) V_0k; zero for the old modes) plus m_i psi(x_i) V_k.
+    The racket's mass matrix in its own modal coordinates is the identity, and in the residual's
+    pseudo-coordinates the mass of the fitted rod's left-out modes (mass-orthogonal to the rest), so with
+    the basis psi at the masses and the new modes' coordinates V: V^T (diag(I, M_r) + sum m psi psi^T) V
+    = I; the rigid-body momentum of mode k is the racket's (sqrt(M) V_0k; zero for the old modes and for
+    the left-out ones') plus m_i psi(x_i) V_k.
     """
     model = wt.identified_model("eos120a")
     masses = wt.placements("eos120a")["3 and 9 o'clock, 2 x 5 g"]
@@ -112,16 +114,17 @@ def test_new_modes_are_mass_normalised_and_orthogonal_to_the_new_rigid_body():
     from impact.whatif.sdm import N_RIGID, modification_basis
     xy = np.array([[m[1], m[2]] for m in masses])
     mk = np.array([m[0] for m in masses])
-    psi, at_points, _ = modification_basis(model.modal, model.properties, xy, mass_kg=mk)
+    psi, at_points, _, pseudo_mass = modification_basis(model.modal, model.properties, xy, mass_kg=mk)
     V = mod.coordinates
     n = model.modal.n_modes
     assert psi.shape[1] == V.shape[0] > N_RIGID + n             # the residual's pseudo-coordinates are in
     np.testing.assert_allclose(at_points @ V, mod.modal.mode_shape, atol=1e-12 * np.abs(mod.modal.mode_shape).max())
-    structure = np.diag(np.concatenate([np.ones(N_RIGID + n), np.zeros(V.shape[0] - N_RIGID - n)]))
+    assert mod.twist_tail == "rod" and np.abs(pseudo_mass).max() > 0
+    structure = linalg.block_diag(np.eye(N_RIGID + n), pseudo_mass)
     gram = V.T @ (structure + (psi.T * mk) @ psi) @ V
     np.testing.assert_allclose(gram, np.eye(len(gram)), atol=1e-9)
-    # momentum in translation: integral of rho phi' (= V[0] sqrt(M); the pseudo-coordinates carry no
-    # mass) plus the masses' share
+    # momentum in translation: integral of rho phi' (= V[0] sqrt(M); the pseudo-coordinates' static shapes
+    # carry none) plus the masses' share
     momentum = V[0] * np.sqrt(model.properties.mass_kg) + (mk[:, None] * (psi @ V)).sum(axis=0)
     np.testing.assert_allclose(momentum, 0.0, atol=1e-9)
 

@@ -1,0 +1,269 @@
+"""The twist of a racket above its identified band: a free rod fitted to its identified twist modes.
+
+Lead tape at 3 and 9 o'clock loads a twisting frame, and what a modal model leaves out there is the
+flexibility of its twist modes above the highest identified one (:mod:`impact.whatif.residual`).  An
+asymptotic law read from 2-7 identified modes gets it within a factor 0.6-1.6 only, because a
+racket's twist family interleaves head modes with shaft and handle modes.  A racket twists as a rod
+(w = y theta(x), docs/whatif.rst), so this module fits one: a free rod of rotary inertia j(x) [kg m]
+and torsional stiffness GJ(x) [N m^2] whose first modes are the identified twist modes, and takes
+its own modes above them as the left-out ones.
+
+Method
+------
+log j and log GJ are piecewise linear between :data:`KNOTS` knots evenly spaced along the racket,
+the rod is :data:`N_ELEMENTS` linear finite elements (consistent mass), and the knot values are
+found by least squares (Levenberg-Marquardt, exact Jacobian from the eigen-derivatives, Notes) on
+
+* the identified twist frequencies, :data:`FREQUENCY_WEIGHT` log(omega_k / omega_k,id);
+* their mass-normalised shapes at the measured points off the long axis, y_p theta_k(x_p) - phi_pk,
+  over the largest |phi|;
+* the polar moment of inertia, :data:`INERTIA_WEIGHT` log(integral of j / I_GX);
+* smoothness: :data:`SMOOTHING` times the second differences of the log knot values.
+
+The modes are fitted one more at a time from a uniform rod with the first frequency (each fit
+starts from the last), which keeps each identified mode on the rod's mode of the same order.  The
+fit is used only when it reproduces every identified frequency within :data:`FREQUENCY_FIT_TOL`
+and the shapes within :data:`SHAPE_FIT_TOL` (:attr:`RodFit.ok`); a rod mode that the identification
+missed (nil at every measured point) breaks the order and fails that test.
+
+On the finite-element racket truths of the tests (four variants not in sample_data, modes to 1,
+1.4 and 2 kHz) the fitted rod's tail at the head's centre is within 0.87-1.27 of the truth's,
+where the asymptotic law gives 0.63-1.57 (``python -m tests.support.rod_tail``).
+
+Notes
+-----
+With K(p), M(p) the rod's matrices, K v_k = lambda_k M v_k, v^T M v = I, and an element value q
+(its GJ_e or j_e, on which K or M depend linearly):
+
+.. math::
+
+    \\frac{\\partial \\lambda_k}{\\partial q} = v_k^T (K_q - \\lambda_k M_q) v_k, \\qquad
+    \\frac{\\partial v_k}{\\partial q} = \\sum_{r \\ne k} v_r
+        \\frac{v_r^T (K_q - \\lambda_k M_q) v_k}{\\lambda_k - \\lambda_r} - \\frac{1}{2} v_k v_k^T M_q v_k
+
+(the modal expansion over all the rod's modes, exact for the discrete rod; R. B. Nelson, AIAA J.
+14 (1976) 1201-1205, and R. L. Fox, M. P. Kapoor, AIAA J. 6 (1968) 2426-2429).
+
+References
+----------
+L. Meirovitch, *Fundamentals of Vibrations*, McGraw-Hill (2001), ch. 8: the free-free rod.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg, optimize
+
+#: knots of log j and log GJ, evenly spaced from the butt to the tip
+KNOTS = 11
+#: linear elements of the rod
+N_ELEMENTS = 60
+#: weight of the log frequency residuals
+FREQUENCY_WEIGHT = 3.0
+#: weight of the log polar inertia residual
+INERTIA_WEIGHT = 5.0
+#: weight of the second differences of the log knot values
+SMOOTHING = 1e-2
+#: the fit is used only if every identified frequency is reproduced within this (relative) ...
+FREQUENCY_FIT_TOL = 0.01
+#: ... and the shapes within this (RMS over the largest |phi|)
+SHAPE_FIT_TOL = 0.1
+#: fewer identified twist modes than this say too little of the rod
+MIN_MODES = 2
+#: measured points nearer the long axis than this say nothing of the twist [m]
+AXIS_M = 0.01
+
+
+@dataclass(frozen=True)
+class Rod:
+    """A free rod and its elastic modes.
+
+    Attributes
+    ----------
+    edges_m : (N_ELEMENTS + 1,)            the element edges from the butt [m]
+    inertia_per_m : (N_ELEMENTS,)          rotary inertia j of each element [kg m]
+    torsion_stiffness_n_m2 : (N_ELEMENTS,) GJ of each element [N m^2]
+    omega : (n_nodes - 1,)                 the elastic angular frequencies, ascending [rad/s]
+    theta : (n_nodes, n_nodes - 1)         their mass-normalised nodal twists [1/(sqrt(kg) m)]
+    """
+
+    edges_m: np.ndarray
+    inertia_per_m: np.ndarray
+    torsion_stiffness_n_m2: np.ndarray
+    omega: np.ndarray
+    theta: np.ndarray
+
+    def twist(self, x_m, modes=slice(None)) -> np.ndarray:
+        """theta of the modes at x (clipped to the rod), linear between the nodes, (n, n_selected)."""
+        return _interpolation(self.edges_m, x_m) @ self.theta[:, modes]
+
+
+@dataclass(frozen=True)
+class RodFit:
+    """A rod fitted to identified twist modes (module doc).
+
+    Attributes
+    ----------
+    rod : Rod
+    n_fitted : int                the identified twist modes it was fitted to (its first n_fitted)
+    frequency_misfit : float      the largest relative error of their frequencies [-]
+    shape_misfit : float          RMS error of their shapes at the points over the largest |phi| [-]
+    """
+
+    rod: Rod
+    n_fitted: int
+    frequency_misfit: float
+    shape_misfit: float
+
+    @property
+    def ok(self) -> bool:
+        """The fit reproduces the identified modes (:data:`FREQUENCY_FIT_TOL`, :data:`SHAPE_FIT_TOL`)."""
+        return self.frequency_misfit <= FREQUENCY_FIT_TOL and self.shape_misfit <= SHAPE_FIT_TOL
+
+    def tail(self, xy_a_m, xy_b_m, order=1) -> np.ndarray:
+        """sum over the rod's modes above the fitted ones of w_r(a) w_r(b) / omega_r^(2 order), (n_a, n_b).
+
+        w_r = y theta_r(x), the mode's deflection at (x, y).  order 1: the residual flexibility [m/N];
+        order 2: its second-order (residual mass) term [m s^2 / N].
+        """
+        a, b = np.asarray(xy_a_m, float).reshape(-1, 2), np.asarray(xy_b_m, float).reshape(-1, 2)
+        up = slice(self.n_fitted, None)
+        wa = self.rod.twist(a[:, 0], up) * a[:, 1:2]
+        wb = self.rod.twist(b[:, 0], up) * b[:, 1:2]
+        return (wa / self.rod.omega[up] ** (2 * order)) @ wb.T
+
+
+def _interpolation(edges, x_m) -> np.ndarray:
+    """The matrix (n, n_nodes) of linear interpolation between the nodes at x (clipped to the rod)."""
+    x = np.clip(np.asarray(x_m, float).ravel(), edges[0], edges[-1])
+    e = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
+    s = (x - edges[e]) / (edges[e + 1] - edges[e])
+    out = np.zeros((x.size, len(edges)))
+    out[np.arange(x.size), e] = 1.0 - s
+    out[np.arange(x.size), e + 1] = s
+    return out
+
+
+def rod_matrices(edges_m, inertia_per_m, torsion_stiffness_n_m2):
+    """Stiffness [N m] and consistent mass [kg m^2] matrices of a rod of linear elements, (n_nodes, n_nodes)."""
+    le = np.diff(np.asarray(edges_m, float))
+    k, m = np.asarray(torsion_stiffness_n_m2, float) / le, np.asarray(inertia_per_m, float) * le
+    n = le.size + 1
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    i = np.arange(n - 1)
+    np.add.at(K, (i, i), k)
+    np.add.at(K, (i + 1, i + 1), k)
+    K[i, i + 1] = K[i + 1, i] = -k
+    np.add.at(M, (i, i), m / 3.0)
+    np.add.at(M, (i + 1, i + 1), m / 3.0)
+    M[i, i + 1] = M[i + 1, i] = m / 6.0
+    return K, M
+
+
+def rod_of(edges_m, inertia_per_m, torsion_stiffness_n_m2) -> Rod:
+    """The free rod of these element values and its elastic modes."""
+    K, M = rod_matrices(edges_m, inertia_per_m, torsion_stiffness_n_m2)
+    lam, vec = linalg.eigh(K, M)
+    return Rod(np.asarray(edges_m, float), np.asarray(inertia_per_m, float),
+               np.asarray(torsion_stiffness_n_m2, float), np.sqrt(np.clip(lam[1:], 0.0, None)), vec[:, 1:])
+
+
+class _Problem:
+    """The least-squares problem of :func:`fit_rod`: residuals and their exact Jacobian (module Notes)."""
+
+    def __init__(self, length_m, inertia, omega_id, xy, phi):
+        self.edges = np.linspace(0.0, length_m, N_ELEMENTS + 1)
+        self.le = np.diff(self.edges)
+        mid = 0.5 * (self.edges[1:] + self.edges[:-1])
+        at = np.linspace(0.0, length_m, KNOTS)
+        self.A = np.column_stack([np.interp(mid, at, np.eye(KNOTS)[i]) for i in range(KNOTS)])   # (nel, KNOTS)
+        self.inertia, self.omega_id, self.phi = inertia, omega_id, phi
+        self.P = _interpolation(self.edges, xy[:, 0]) * xy[:, 1:2]       # nodal twist -> deflection at the points
+        self.scale = float(np.abs(phi).max())
+        self.d2 = np.diff(np.eye(KNOTS), 2, axis=0)
+        self._at = None
+
+    def _solve(self, p, m):
+        if self._at is not None and self._at[0] == m and np.array_equal(self._at[1], p):
+            return self._at[2]
+        j, gj = np.exp(self.A @ p[:KNOTS]), np.exp(self.A @ p[KNOTS:])
+        K, M = rod_matrices(self.edges, j, gj)
+        lam, V = linalg.eigh(K, M)
+        lam[0] = 0.0                                                     # the rigid rotation
+        s = self.P @ V[:, 1:m + 1]
+        sign = np.sign((s * self.phi[:, :m]).sum(axis=0))
+        sign[sign == 0] = 1.0
+        out = (j, gj, lam, V, s * sign, sign)
+        self._at = (m, p.copy(), out)
+        return out
+
+    def residuals(self, p, m):
+        j, gj, lam, V, s, _ = self._solve(p, m)
+        w = np.sqrt(np.maximum(lam[1:m + 1], 1e-30))
+        return np.concatenate([FREQUENCY_WEIGHT * np.log(w / self.omega_id[:m]),
+                               ((s - self.phi[:, :m]) / self.scale).ravel(),
+                               [INERTIA_WEIGHT * np.log(np.sum(j * self.le) / self.inertia)],
+                               SMOOTHING * (self.d2 @ p[:KNOTS]), SMOOTHING * (self.d2 @ p[KNOTS:])])
+
+    def jacobian(self, p, m):
+        j, gj, lam, V, _, sign = self._solve(p, m)
+        k = np.arange(1, m + 1)
+        a, c = V[:-1], V[1:]                                             # (nel, n_nodes): the element's two nodes
+        d = a - c
+        # G[e, r, k] = v_r^T K_e v_k per unit GJ_e, H[e, r, k] = v_r^T M_e v_k per unit j_e
+        G = d[:, :, None] * d[:, None, k] / self.le[:, None, None]
+        H = (self.le[:, None, None] / 6.0) * (2 * a[:, :, None] * a[:, None, k] + a[:, :, None] * c[:, None, k]
+                                              + c[:, :, None] * a[:, None, k] + 2 * c[:, :, None] * c[:, None, k])
+        lk = lam[k]
+        gap = lk[None, :] - lam[:, None]                                 # (n_nodes, m): lambda_k - lambda_r
+        gap[k, np.arange(m)] = np.inf                                    # r = k left out of the sums
+        ek = np.arange(m)
+        dlam_g = G[:, k, ek]                                             # (nel, m)
+        dlam_j = -lk * H[:, k, ek]
+        PV = self.P @ V                                                  # (n_pts, n_nodes)
+        ds_g = np.einsum("pr,erk->pke", PV, G / gap[None])
+        ds_j = (np.einsum("pr,erk->pke", PV, -lk * H / gap[None])
+                - 0.5 * PV[:, k][:, :, None] * H[:, k, ek].T[None])
+        ds_g *= sign[None, :, None]
+        ds_j *= sign[None, :, None]
+        # element values -> log knot values: d q_e / d p_i = q_e A[e, i]
+        to_g, to_j = gj[:, None] * self.A, j[:, None] * self.A
+        rows_f = FREQUENCY_WEIGHT * 0.5 / lk[:, None] * np.hstack([dlam_j.T @ to_j, dlam_g.T @ to_g])
+        n_pts = self.P.shape[0]
+        rows_s = np.hstack([(ds_j.reshape(n_pts * m, -1) @ to_j), (ds_g.reshape(n_pts * m, -1) @ to_g)]) / self.scale
+        row_i = INERTIA_WEIGHT * np.concatenate([(self.le / np.sum(j * self.le)) @ to_j, np.zeros(KNOTS)])
+        z = np.zeros_like(self.d2)
+        smooth = SMOOTHING * np.block([[self.d2, z], [z, self.d2]])
+        return np.vstack([rows_f, rows_s, row_i[None], smooth])
+
+
+def fit_rod(length_m, inertia_long_axis_kg_m2, omega_id, xy_m, phi) -> RodFit:
+    """The free rod fitted to identified twist modes (module doc).
+
+    Parameters
+    ----------
+    length_m : float                    the racket's length [m]
+    inertia_long_axis_kg_m2 : float     I_GX [kg m^2]
+    omega_id : (n,)                     the identified twist modes' angular frequencies, ascending [rad/s]
+    xy_m : (n_points, 2)                measured points off the long axis [m]
+    phi : (n_points, n)                 the modes' mass-normalised shapes there [1/sqrt(kg)]
+
+    Returns
+    -------
+    RodFit
+    """
+    omega_id = np.asarray(omega_id, float)
+    phi = np.asarray(phi, float).reshape(len(xy_m), -1)
+    n, length, inertia = omega_id.size, float(length_m), float(inertia_long_axis_kg_m2)
+    prob = _Problem(length, inertia, omega_id, np.asarray(xy_m, float).reshape(-1, 2), phi)
+    gj0 = inertia / length * (omega_id[0] * length / np.pi) ** 2         # the uniform rod of the first frequency
+    p = np.concatenate([np.full(KNOTS, np.log(inertia / length)), np.full(KNOTS, np.log(gj0))])
+    for m in range(1, n + 1):
+        p = optimize.least_squares(prob.residuals, p, jac=prob.jacobian, args=(m,), method="lm",
+                                   max_nfev=200 * p.size).x
+    j, gj, _, _, s, _ = prob._solve(p, n)
+    rod = rod_of(prob.edges, j, gj)
+    misfit = float(np.max(np.abs(rod.omega[:n] / omega_id - 1)))
+    shape = float(np.sqrt(np.mean((s - phi) ** 2)) / prob.scale)
+    return RodFit(rod, n, misfit, shape)

@@ -1,0 +1,138 @@
+"""The free rod fitted to the identified twist modes (impact.whatif.rod).
+
+Truths: the uniform free-free rod (its elastic flexibility at the end, L / (3 GJ), in closed form), the
+finite differences of the fit's own residuals (its Jacobian), rods not of the fit's class (smooth j and
+GJ given per element), and the finite-element racket truths of the tests (whatif_truth.VARIANTS), whose
+torsion modes above the band are the tail to recover.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from tests.support import whatif_truth as wt
+
+from impact.shapes import shape_field
+from impact.whatif import rod as R
+from impact.whatif.residual import LAW_FACTOR, ROD_FACTOR, family_tail, residual_flexibility, twist_family, twist_rod
+from sample_data import beam_fe
+from sample_data import racket_truth as rt
+
+pytestmark = pytest.mark.numerics
+
+L_M = 0.685
+
+
+def _rod(j_of, gj_of):
+    edges = np.linspace(0.0, L_M, R.N_ELEMENTS + 1)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return R.rod_of(edges, j_of(mid), gj_of(mid))
+
+
+def _heavy_head():
+    """A rod outside the fit's class: a heavy head (a Gaussian of j) and a smooth step of GJ at the throat."""
+    return _rod(lambda x: 2e-3 * (1 + 4 * np.exp(-((x / L_M - 0.78) / 0.12) ** 2)),
+                lambda x: 30.0 * (1 + 1.5 / (1 + np.exp(-(x - 0.40) / 0.015))))
+
+
+def _data(rod, n, rng, n_points=16):
+    xy = np.column_stack([rng.uniform(0.42, 0.66, n_points), rng.choice([-1, 1], n_points) * rng.uniform(0.02, 0.12, n_points)])
+    return xy, rod.twist(xy[:, 0], slice(0, n)) * xy[:, 1:2]
+
+
+def test_the_elastic_flexibility_of_a_uniform_rod_is_exact():
+    """All the elastic modes of a uniform free rod sum, at its end, to its inertia-relieved flexibility
+    L / (3 GJ) (the torque a unit end torque leaves at s is s / L), and its frequencies are n pi c / L to
+    the linear elements' (n pi h / L)^2 / 24 (the flexibility to their O(h^2): the mean rotation that the
+    modes are orthogonal to is taken over the interpolated twist)."""
+    j, gj = 1.7e-3, 45.0
+    rod = _rod(lambda x: np.full_like(x, j), lambda x: np.full_like(x, gj))
+    theta = rod.twist([L_M])[0]
+    np.testing.assert_allclose(np.sum(theta ** 2 / rod.omega ** 2), L_M / (3 * gj), rtol=0.5 / R.N_ELEMENTS ** 2)
+    n = np.arange(1, 5)
+    exact = n * np.pi / L_M * np.sqrt(gj / j)
+    h = L_M / R.N_ELEMENTS
+    assert np.all(np.abs(rod.omega[:4] / exact - 1) < 1.05 * (n * np.pi * h / L_M) ** 2 / 24)
+
+
+def test_the_jacobian_is_the_derivative_of_the_residuals():
+    rng = np.random.default_rng(3)
+    rod = _heavy_head()
+    xy, phi = _data(rod, 4, rng)
+    prob = R._Problem(L_M, 1.2e-3, rod.omega[:4], xy, phi)
+    p = np.concatenate([np.log(2e-3) + 0.3 * rng.standard_normal(R.KNOTS), np.log(40.0) + 0.3 * rng.standard_normal(R.KNOTS)])
+    for m in (1, 4):
+        jac = prob.jacobian(p, m)
+        num = np.column_stack([(prob.residuals(p + h, m) - prob.residuals(p - h, m)) / 2e-6
+                               for h in 1e-6 * np.eye(p.size)])
+        np.testing.assert_allclose(jac, num, atol=1e-5 * np.abs(num).max())     # central differences' error
+
+
+@pytest.mark.parametrize("n", [2, 3, 5])
+def test_the_fit_recovers_the_tail_of_a_rod_outside_its_class(n):
+    """From its first n modes at 16 points of the head and its I_GX: the frequencies within 0.5 %, and the
+    tail above them at the head's centre within 10 % (the uniform rod of the first frequency, the fit's start,
+    is 1.4-2.5 times off)."""
+    rng = np.random.default_rng(n)
+    rod = _heavy_head()
+    xy, phi = _data(rod, n, rng)
+    inertia = float(np.sum(rod.inertia_per_m * np.diff(rod.edges_m)))
+    fit = R.fit_rod(L_M, inertia, rod.omega[:n], xy, phi)
+    assert fit.ok and fit.frequency_misfit < 5e-3, fit
+    at = np.array([[0.55, 0.1]])
+    true = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 2).sum())
+    assert fit.tail(at, at)[0, 0] == pytest.approx(true, rel=0.10)
+    # the second-order term: the same modes over omega^4
+    true_2 = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 4).sum())
+    assert fit.tail(at, at, order=2)[0, 0] == pytest.approx(true_2, rel=0.25)
+    uniform = _rod(lambda x: np.full_like(x, inertia / L_M),
+                   lambda x: np.full_like(x, inertia / L_M * (rod.omega[0] * L_M / np.pi) ** 2))
+    start = float(((uniform.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / uniform.omega[n:] ** 2).sum())
+    assert not 0.75 < start / true < 1.33
+
+
+def test_a_missed_mode_fails_the_fit_and_the_law_takes_over():
+    """An identification that missed the rod's second mode (nil at the points): its first, third and fourth
+    cannot be a rod's first three, so the fit is not used and the twist tail is the law's."""
+    rng = np.random.default_rng(7)
+    rod = _heavy_head()
+    xy, phi = _data(rod, 4, rng)
+    keep = [0, 2, 3]
+    inertia = float(np.sum(rod.inertia_per_m * np.diff(rod.edges_m)))
+    fit = R.fit_rod(L_M, inertia, rod.omega[keep], xy, phi[:, keep])
+    assert not fit.ok and fit.frequency_misfit > R.FREQUENCY_FIT_TOL
+
+
+@pytest.mark.parametrize("band", [1000.0, 1400.0, 2000.0])
+def test_the_twist_tail_at_3_and_9_oclock_against_the_fe_truth(band):
+    """On the four racket truths not in sample_data, identified to 1-2 kHz at the sample campaigns' points:
+    the fit is used, and its tail at tape on the rim at 3 and 9 o'clock is within ROD_FACTOR (1.3) of the
+    truth's own torsion modes above the band (0.88-1.25 measured), where the law is 0.6-1.6 off."""
+    worst_rod, worst_law = 1.0, 1.0
+    for name, (folder, changes) in wt.VARIANTS.items():
+        spec = wt.spec(folder, **changes)
+        model = wt.wide_model(folder, wt.solve(spec), "sample", band_hz=band)
+        m, props = model.modal, model.properties
+        field = shape_field(m)
+        tw = twist_family(field, m.point_xy_m)
+        fit = twist_rod(m, props, tw)
+        assert fit is not None and fit.ok, (name, fit)
+        xy = np.array([[x, y] for _, x, y in wt.lead_places(folder)["3 and 9 o'clock"]])
+        edges, _, j, _, gj, _ = rt._tuned_distributions(spec)
+        lam, vec = linalg.eigh(*rt._torsion_matrices(edges, j, gj))
+        lam, vec = lam[1:], vec[:, 1:]                                   # the rigid rotation
+        up = np.sqrt(lam) > 2 * np.pi * band
+        w = beam_fe.linear_interp(edges, vec[:, up], xy[:, 0]) * xy[:, 1:2]
+        truth = (w / lam[up]) @ w.T
+        res = residual_flexibility(field, m.point_xy_m, 2 * np.pi * m.natural_frequency_hz, xy, twist=tw, rod=fit)
+        assert res.twist.source == "rod" and res.twist.factor == ROD_FACTOR
+        ratio = np.diag(res.twist.masses) / np.diag(truth)
+        phi = field(xy)
+        law = np.diag((phi * np.where(tw, family_tail(2 * np.pi * m.natural_frequency_hz, tw), 0.0)) @ phi.T)
+        worst_rod = max(worst_rod, float(np.max(np.maximum(ratio, 1 / ratio))))
+        worst_law = max(worst_law, float(np.max(np.maximum(law / np.diag(truth), np.diag(truth) / law))))
+        # the two pieces twist against each other: the cross term is the negative of the diagonal
+        np.testing.assert_allclose(res.twist.masses[0, 1], -res.twist.masses[0, 0], rtol=0.02)
+    assert worst_rod < ROD_FACTOR, worst_rod
+    assert worst_law < LAW_FACTOR and worst_law > worst_rod, (worst_law, worst_rod)
