@@ -72,8 +72,8 @@ def test_the_jacobian_is_the_derivative_of_the_residuals():
 @pytest.mark.parametrize("n", [2, 3, 5])
 def test_the_fit_recovers_the_tail_of_a_rod_outside_its_class(n):
     """From its first n modes at 16 points of the head and its I_GX: the frequencies within 0.5 %, and the
-    tail above them at the head's centre within 10 % (the uniform rod of the first frequency, the fit's start,
-    is 1.4-2.5 times off)."""
+    tail above them at the head's centre within 5 %, its second-order term too (measured: 0.4-3.4 % and
+    1.4-2.6 %; the uniform rod of the first frequency, the fit's start, is 2.2-2.6 times off)."""
     rng = np.random.default_rng(n)
     rod = _heavy_head()
     xy, phi = _data(rod, n, rng)
@@ -82,14 +82,14 @@ def test_the_fit_recovers_the_tail_of_a_rod_outside_its_class(n):
     assert fit.ok and fit.frequency_misfit < 5e-3, fit
     at = np.array([[0.55, 0.1]])
     true = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 2).sum())
-    assert fit.tail(at, at)[0, 0] == pytest.approx(true, rel=0.10)
+    assert fit.tail(at, at)[0, 0] == pytest.approx(true, rel=0.05)
     # the second-order term: the same modes over omega^4
     true_2 = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 4).sum())
-    assert fit.tail(at, at, order=2)[0, 0] == pytest.approx(true_2, rel=0.25)
+    assert fit.tail(at, at, order=2)[0, 0] == pytest.approx(true_2, rel=0.05)
     uniform = _rod(lambda x: np.full_like(x, inertia / L_M),
                    lambda x: np.full_like(x, inertia / L_M * (rod.omega[0] * L_M / np.pi) ** 2))
     start = float(((uniform.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / uniform.omega[n:] ** 2).sum())
-    assert not 0.75 < start / true < 1.33
+    assert start / true > 2.0
 
 
 def test_a_missed_mode_fails_the_fit_and_the_law_takes_over():
