@@ -170,14 +170,16 @@ def twist_rod(modal, props, twist) -> RodFit | None:
     xy = np.asarray(modal.point_xy_m, float)
     off = np.abs(xy[:, 1]) > rod_fit.AXIS_M
     tw = np.asarray(twist, bool)
-    if tw.sum() < rod_fit.MIN_MODES or off.sum() < 2:
+    length, inertia = float(props.length_m), float(props.inertia_long_axis_kg_m2)
+    if tw.sum() < rod_fit.MIN_MODES or off.sum() < 2 or not (length > 0 and inertia > 0):
         return None
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)[tw]
     phi = np.asarray(modal.mode_shape, float)[off][:, tw]
     order = np.argsort(omega, kind="stable")
-    key = (float(props.length_m), float(props.inertia_long_axis_kg_m2), omega[order].tobytes(),
-           xy[off].tobytes(), phi[:, order].tobytes())
-    return _cached_rod(key, props.length_m, props.inertia_long_axis_kg_m2, omega[order], xy[off], phi[:, order])
+    if not (np.all(np.isfinite(omega)) and np.all(omega > 0) and np.all(np.isfinite(phi)) and np.abs(phi).max() > 0):
+        return None
+    key = (length, inertia, omega[order].tobytes(), xy[off].tobytes(), phi[:, order].tobytes())
+    return _cached_rod(key, length, inertia, omega[order], xy[off], phi[:, order])
 
 
 _ROD_CACHE: dict = {}
