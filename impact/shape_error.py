@@ -158,7 +158,8 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     field over ALL its points, face and frame (each point left out of the field in turn),
     growing with the distance to the nearest point of all of them.  The misses are calibrated
     apart for the head (face and rim points) and for the shaft and handle line (its points),
-    blended as the field blends them (:meth:`impact.shapes.ShapeField.axis_weight`).  The points are
+    blended as the field blends them along the axis (:meth:`impact.shapes.ShapeField.line_weight`: off the
+    axis beside the throat the head's, whose field carries the twist there).  The points are
     those the field uses (measured, and any mirror images: :mod:`impact.mirror`), a point left out
     with its image; the refits are of the field without its twist trend, whose misses at the points
     are nearly nil for a torsion mode and would not show the error between them (docs/shapes.rst).  Near
@@ -198,7 +199,7 @@ def field_sigma(point_xy_m, mode_shape, face_mask, query_xy_m) -> np.ndarray:
     def calibrated(rows):
         return np.sqrt(np.mean(ratio[rows] if rows.any() else ratio, axis=0))
     c_head, c_axis = calibrated(~shaft), calibrated(shaft)               # (m,) each: head, shaft and handle
-    v = field.axis_weight(q[:, 0])[:, None]
+    v = field.line_weight(q)[:, None]
     c = (1.0 - v) * c_head[None, :] + v * c_axis[None, :]
     dq = field.nearest_m(q)
     outer = np.minimum((dq / h) ** GROWTH_EXPONENT, SIGMA_GROWTH_CAP)[:, None] * c

@@ -453,6 +453,14 @@ class ShapeField:
             return np.zeros(len(x))
         return 1.0 - _smooth_step((x - (self.axis_end_m - TAPER_M)) / TAPER_M)
 
+    def line_weight(self, xy_m) -> np.ndarray:
+        """v (n,) of :meth:`axis_weight`, fading to 0 within :data:`TAPER_M` off the long axis: the share of the
+        shaft and handle line at a point.  Off the axis beside the throat the spline through the head's points
+        carries what varies across the racket (the twist, nil at every point of the line), so the line's misses
+        say nothing of its error there (:func:`impact.shape_error.field_sigma`)."""
+        q = np.asarray(xy_m, float).reshape(-1, 2)
+        return self.axis_weight(q[:, 0]) * (1.0 - _smooth_step(np.abs(q[:, 1]) / TAPER_M))
+
     def _outer(self, q):
         g = self._all(q)
         v = self.axis_weight(q[:, 0])

@@ -109,3 +109,24 @@ def test_perturbations_stay_finite_far_from_a_compact_set_of_points():
     a = perturbations(np.ones((3, 2)), 10, q, P)
     assert np.all(np.isfinite(a))
     np.testing.assert_array_equal(perturbations(np.zeros((3, 2)), 10, q, P), 0.0)
+
+
+@pytest.mark.parametrize("folder", ("is10", "tsl", "eos120a", "wood"))
+def test_the_field_sigma_beside_the_throat_is_the_heads_not_the_shafts(folder):
+    """Off the long axis in the lower head, beside the throat (5:30 o'clock, 1 cm inside the frame's centre
+    line, 30-39 mm from the sample campaign's nearest point), the shapes come from the spline through the
+    head's points, whose twist the shaft's points (on the axis, where every twist mode is nil) say nothing
+    about: every mode's sigma is positive there -- it was zero for the twist modes, calibrated on the shaft --
+    and the true error of the first five modes is within 2.5 sigma (1.3-2.1 measured)."""
+    from impact.shape_error import field_sigma
+    from impact.shapes import shape_field
+    from tests.support import whatif_truth as wt
+    tr = wt.truth(folder)
+    m = wt.wide_model(folder, tr, "sample").modal
+    xc, af, bf, _, _ = wt.frame_geometry(folder)
+    t = np.radians(165.0)
+    q = np.array([[xc + (af - 0.01) * np.cos(t), (bf - 0.01) * np.sin(t)]])
+    sig = field_sigma(m.point_xy_m, m.mode_shape, m.face_mask, q)[0]
+    assert np.all(sig > 0), sig
+    err = np.abs(shape_field(m)(q) - tr.mode_shapes(q[:, 0], q[:, 1])[:, tr.frequency_hz < wt.WIDE_BAND_HZ])[0]
+    assert np.all(err[:5] <= 2.5 * sig[:5]), err[:5] / sig[:5]
