@@ -77,12 +77,18 @@ class WhatIf:
         if b.inertia_grip_kg_m2 is not None:
             row("I_GR (about the grip axis)", "kg cm^2", 1e4, b.inertia_grip_kg_m2, a.inertia_grip_kg_m2, 1)
         mod = self.modification
+        far = mod is not None and bool(np.any(mod.extrapolated))
         for k, (f0, f1) in enumerate(zip(self.base_frequency_hz, self.new_frequency_hz)):
-            line = f"{'mode ' + str(k + 1):<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)"
+            label = f"mode {k + 1}"
+            if mod is not None and mod.base_index.size == len(self.new_frequency_hz) and mod.base_index[k] != k:
+                label += f" (identified {int(mod.base_index[k]) + 1})"        # the masses reordered the modes
+            line = f"{label:<26} {f0:.2f} -> {f1:.2f} Hz ({(f1 / f0 - 1) * 100:+.2f} %)"
             if mod is not None and mod.truncation_error.size == len(self.new_frequency_hz):
                 base = int(mod.base_index[k])
+                shape = ("shape at the masses not estimated (extrapolated)" if far
+                         else f"+-{_hz(mod.shape_error[k] * f1)} Hz shape at the masses")
                 line += (f", loading {mod.mass_loading[base]:.4f}, est. error +-{_hz(mod.truncation_error[k] * f1)} Hz "
-                         f"truncation, +-{_hz(mod.shape_error[k] * f1)} Hz shape at the masses")
+                         f"truncation, {shape}")
             out.append(line)
         if self.tension_after_n is not None:
             out.append(f"{'string tension':<26} {self.tension_before_n:.1f} -> {self.tension_after_n:.1f} N "
@@ -94,22 +100,26 @@ class WhatIf:
 def _truncation_note(mod: Modification) -> str:
     n = mod.n_basis - 3
     eps = float(np.max(mod.mass_loading)) if mod.mass_loading.size else 0.0
+    tail = "" if mod.twist_tail is None else f" ({_tail_words(mod)})"
     return (f"note: modes by structural dynamic modification in a basis of 3 rigid-body + {n} identified "
             f"mode(s) (to {mod.highest_mode_hz:.0f} Hz), with the residual flexibility of the modes above "
-            f"estimated at the masses ({_tail_words(mod)}; docs/whatif.rst); good while the mass loading is small "
+            f"estimated at the masses{tail}, docs/whatif.rst; good while the mass loading is small "
             f"(largest m phi^2 = {eps:.3f} of a modal mass)")
 
 
 def _tail_words(mod: Modification) -> str:
-    """Where the twist family's left-out flexibility came from, in words."""
+    """Where the left-out modes' residual came from, in words (twist family, then bend)."""
     fit = mod.rod
     if mod.twist_tail == "rod":
-        return (f"the twist modes' from a free rod fitted to the {fit.n_fitted} identified ones, their frequencies "
-                f"within {fit.frequency_misfit:.2%}; the bending modes' by the asymptotic law")
+        return (f"twist: a free rod fitted to the {fit.n_fitted} identified twist modes, which it reproduces "
+                f"within {fit.frequency_misfit:.2%}; bending: the beam's asymptotic law")
     if mod.twist_tail == "law" and fit is not None:
-        return (f"by the asymptotic laws: a rod fitted to the {fit.n_fitted} twist modes missed them by "
-                f"{fit.frequency_misfit:.1%} in frequency, {fit.shape_misfit:.0%} in shape")
-    return "by the asymptotic laws"
+        return (f"twist and bending: the asymptotic laws, since a rod fitted to the {fit.n_fitted} twist modes "
+                f"missed them by {fit.frequency_misfit:.1%} in frequency and {fit.shape_misfit:.0%} in shape")
+    if mod.twist_tail == "law":
+        return ("twist and bending: the asymptotic laws, since a rod is fitted to 2 or more identified twist "
+                "modes only")
+    return "bending: the beam's asymptotic law (no twist mode)"
 
 
 def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=None, base_file=None,
@@ -206,6 +216,8 @@ def apply_edits(model: RacketModel, add_mass=(), string_tension_n=None, *, name=
 
 
 def _hz(value) -> str:
-    """A frequency error [Hz] to 0.01 Hz, or to one significant digit when smaller (not "0.00")."""
+    """A frequency error [Hz] to 0.01 Hz, or to one significant digit when smaller, "0" when nil (not "0.00")."""
     v = float(value)
-    return f"{v:.2f}" if abs(v) >= 0.01 or v == 0 else f"{v:.1g}"
+    if v == 0:
+        return "0"
+    return f"{v:.2f}" if abs(v) >= 0.01 else f"{v:.1g}"

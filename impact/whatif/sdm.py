@@ -133,6 +133,10 @@ class Modification:
     near_image : ndarray of bool (n_masses,)
         For each mass given (zero ones included), True when its nearest point of the shape field is a
         mirror image of a measured point across the long axis (:mod:`impact.mirror`), not a measured point.
+    extrapolated : ndarray of bool (n_masses,)
+        For each mass given (zero ones included), True when its shapes are extrapolated (farther than
+        :data:`EXTRAPOLATION_WARNING_M` from every point of the field, or outside their hull): its
+        ``shape_error`` says nothing of how far off they are.
     twist_tail : str or None
         Where the twist family's residual came from: "rod" (a rod fitted to the twist modes,
         :mod:`impact.whatif.rod`), "law" (the asymptotic law), "none" (no twist mode); None: no residual.
@@ -149,6 +153,7 @@ class Modification:
     shape_error: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     coordinates: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
     near_image: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
+    extrapolated: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
     twist_tail: str | None = None
     rod: object = None
 
@@ -276,7 +281,7 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
     at = np.array([[m.x_m, m.y_m] for m in given])                      # every mass given, zero ones too
     near_image = field.mirrored_mask[np.argmin(((at[:, None, :] - field.point_xy_m[None]) ** 2).sum(-1), axis=1)]
-    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image,
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image, field.extrapolated(at),
                         None if tail is None else tail.twist.source, None if tail is None else tail.rod)
 
 

@@ -287,3 +287,38 @@ def test_whatif_prints_loading_and_error_estimates_per_mode(rim_models, tmp_path
     lines = [ln for ln in out.splitlines() if ln.startswith("mode ")]
     assert len(lines) == model.modal.n_modes
     assert all("loading" in ln and "truncation" in ln and "shape at the masses" in ln for ln in lines)
+    assert "twist: a free rod fitted to the" in out and "not estimated" not in out
+
+
+def test_whatif_says_where_its_estimates_do_not_hold(tmp_path, capsys):
+    """Tape wrapped around the shaft, off the long axis where no point measures the twist: the warning names
+    the mass, and no shape error is printed (the estimate, from the points, said +-0.10 Hz on a mode the FE
+    truth puts 12 Hz lower).  Heavy tape at 3 and 9 o'clock reorders the modes: each line names the
+    identified mode it descends from, as the FE truth pairs them.  One twist mode: the note says why the law."""
+    from impact.cli import main as impact_main
+    from modalid.model.file import write_model
+    model = wt.identified_model("is10")
+    src = tmp_path / "r.h5"
+    write_model(src, model)
+    shaft = [(0.0025, 0.2, 0.019), (0.0025, 0.2, -0.019)]
+    rc = impact_main(["whatif", str(src), *[a for m in shaft for a in ("--add-mass", *map(str, m))],
+                      "-o", str(tmp_path / "shaft.h5")])
+    out, err = capsys.readouterr()
+    assert rc == 0 and "the mass at (0.2, 0.019) m lies outside the points of /modal" in err
+    lines = [ln for ln in out.splitlines() if ln.startswith("mode ")]
+    assert len(lines) == 4 and all("shape at the masses not estimated (extrapolated)" in ln for ln in lines)
+    heavy = [(0.02, 0.5089, 0.1446), (0.02, 0.5089, -0.1446)]
+    rc = impact_main(["whatif", str(src), *[a for m in heavy for a in ("--add-mass", *map(str, m))],
+                      "-o", str(tmp_path / "heavy.h5")])
+    out = capsys.readouterr().out
+    new, _ = _quiet_edits(model, heavy)
+    e = wt.paired_errors(new.modal, wt.truth("is10", heavy), n=4)
+    assert np.all(np.abs(e[:, 0]) < 0.001) and np.all(e[:, 1] > 0.99), e      # the pairing is the truth's
+    assert "mode 3 (identified 4)" in out and "mode 4 (identified 3)" in out
+    assert "not estimated" not in out
+    wood = wt.identified_model("wood")
+    write_model(tmp_path / "w.h5", wood)
+    rc = impact_main(["whatif", str(tmp_path / "w.h5"), "--add-mass", "0.005", "0.5", "0.1",
+                      "--add-mass", "0.005", "0.5", "-0.1", "-o", str(tmp_path / "wv.h5")])
+    out = capsys.readouterr().out
+    assert rc == 0 and "the asymptotic laws, since a rod is fitted to 2 or more identified twist modes only" in out
