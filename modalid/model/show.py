@@ -108,7 +108,23 @@ def describe(model: RacketModel) -> str:
         lines.append(f"  {s.role:<10} {s.path}  sha256 {s.sha256[:16]}...")
     if p.settings:
         lines.append("  settings: " + ", ".join(f"{k}={v}" for k, v in sorted(p.settings.items())))
+    for i, e in enumerate(p.edits):
+        lines.append(f"  edit {i + 1}: {_edit_words(e)}")
     return "\n".join(lines)
+
+
+def _edit_words(edit) -> str:
+    """One design edit of the provenance (impact whatif's record), in words."""
+    words = [str(edit.get("edit", "edit"))]
+    masses = edit.get("add_mass_kg_m_m") or []
+    if masses:
+        words.append(f"{len(masses)} point mass(es), {sum(m[0] for m in masses) / units.G:.2f} g: "
+                     + ", ".join(f"{m[0] / units.G:g} g at ({m[1]:g}, {m[2]:g}) m" for m in masses))
+    if edit.get("string_tension_n") is not None:
+        words.append(f"string tension {float(edit['string_tension_n']):.1f} N")
+    if edit.get("base_name"):
+        words.append(f"of {edit['base_name']!r}" + (f" ({edit['base_file']})" if edit.get("base_file") else ""))
+    return "; ".join(words)
 
 
 def describe_file(path) -> str:

@@ -174,6 +174,11 @@ def test_cli_writes_the_variant_with_provenance(tmp_path, capsys):
     rc = impact_main(["whatif", str(out), "--add-mass", "0.002", "0.05", "0", "-o", str(tmp_path / "t2.h5")])
     assert rc == 0
     assert len(read_model(tmp_path / "t2.h5", require=()).provenance.edits) == 2
+    # modalid show lists the edits, oldest first
+    from modalid.model.show import describe_file
+    shown = describe_file(tmp_path / "t2.h5")
+    assert "edit 1: whatif; 1 point mass(es), 4.00 g: 4 g at (0.69, 0) m; of 'IS-10'" in shown
+    assert "edit 2: whatif; 1 point mass(es), 2.00 g: 2 g at (0.05, 0) m; of 'IS-10 tape'" in shown
 
 
 def test_rigid_racket_gets_the_properties_only():
