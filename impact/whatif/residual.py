@@ -33,7 +33,7 @@ ones are the left-out ones, so that
 the second the racket's own mass moving in the static deflection of the left-out modes (their
 residual mass, the second-order term of the static correction).  On the FE racket truths of the
 tests it is within 0.88-1.25 of the truth's twist tail at the head's centre with modes to 1-2 kHz
-(:data:`ROD_FACTOR`).
+(:data:`ROD_FACTOR`, with room for an error of the measured I_GX).
 
 Otherwise, and for the bend family, each family is continued above its highest identified mode by
 the asymptotic law of its kind, counting the identified modes of the family as its first N_f:
@@ -83,8 +83,10 @@ from impact.whatif.rod import RodFit
 AXIS_M = 0.005
 #: the law's tail is taken good within this factor either way (0.6-1.9 of the FE truths', module doc)
 LAW_FACTOR = 2.0
-#: the fitted rod's within this (0.88-1.25 of the FE truths' at the head's centre, :mod:`impact.whatif.rod`)
-ROD_FACTOR = 1.3
+#: the fitted rod's within this: 0.88-1.25 of the FE truths' at the head's centre with exact data
+#: (:mod:`impact.whatif.rod`), and the tail goes about as I_GX^-1.4 (the polar inertia and the mass-normalised
+#: shapes both set the scale of j), so a few per cent of error in a measured I_GX moves it 5-15 % more
+ROD_FACTOR = 1.5
 
 
 def twist_family(field, point_xy_m) -> np.ndarray:
@@ -129,16 +131,17 @@ class Tail:
 
     Attributes
     ----------
-    masses : (m, m)          residual flexibility R between the masses [m/N]
-    points : (n, m)          R from the masses to the model points [m/N]
-    second_order : (m, m)    its second-order term, sum over the left-out modes of phi phi^T / omega^4 [m s^2/N]
+    masses_m_per_n : (m, m)            residual flexibility R between the masses [m/N]
+    points_m_per_n : (n, m)            R from the masses to the model points [m/N]
+    second_order_m_s2_per_n : (m, m)   its second-order term, sum over the left-out modes of phi phi^T / omega^4
+                                       (the residual inertia) [m s^2/N]
     factor : float           the estimate is taken good within this factor either way [-]
     source : str             "rod" (:mod:`impact.whatif.rod`), "law" (module doc) or "none"
     """
 
-    masses: np.ndarray
-    points: np.ndarray
-    second_order: np.ndarray
+    masses_m_per_n: np.ndarray
+    points_m_per_n: np.ndarray
+    second_order_m_s2_per_n: np.ndarray
     factor: float
     source: str
 
@@ -158,9 +161,13 @@ class Residual:
     rod: RodFit | None = None
 
     def scaled(self, k=0):
-        """(masses, points, second_order): the two tails summed, each times its factor ** k (k = -1, 0, 1)."""
+        """(masses, points, second_order): the two tails summed, each times its factor ** k (k = -1, 0, 1).
+
+        The second-order term is scaled with the first: the tail's amplitude is what is uncertain, not the
+        left-out modes' frequencies (scaling it by factor ** 2k instead, a frequency error, gives truncation
+        estimates 3-20 % larger on the tests' rackets; both cover the true error there)."""
         parts = [(t.factor ** k, t) for t in (self.twist, self.bend)]
-        return tuple(sum(f * getattr(t, name) for f, t in parts) for name in ("masses", "points", "second_order"))
+        return tuple(sum(f * getattr(t, name) for f, t in parts) for name in ("masses_m_per_n", "points_m_per_n", "second_order_m_s2_per_n"))
 
 
 def twist_rod(modal, props, twist) -> RodFit | None:
@@ -168,7 +175,7 @@ def twist_rod(modal, props, twist) -> RodFit | None:
     than :data:`impact.whatif.rod.MIN_MODES` or no measured point off the long axis.  Cached by the model's
     content (a what-if builds its modification three times)."""
     xy = np.asarray(modal.point_xy_m, float)
-    off = np.abs(xy[:, 1]) > rod_fit.AXIS_M
+    off = np.abs(xy[:, 1]) > rod_fit.TWIST_POINT_M
     tw = np.asarray(twist, bool)
     length, inertia = float(props.length_m), float(props.inertia_long_axis_kg_m2)
     if tw.sum() < rod_fit.MIN_MODES or off.sum() < 2 or not (length > 0 and inertia > 0):
@@ -228,3 +235,13 @@ def residual_flexibility(field, point_xy_m, omega, mass_xy_m, *, twist=None, rod
     else:
         twist_tail = law(tw, "law")
     return Residual(twist_tail, law(~tw, "law"), rod)
+
+
+def estimate(field, modal, props, mass_xy_m) -> Residual:
+    """The estimated residual of a modal model's left-out modes at the masses (n_masses, 2) [m]: its modes sorted
+    into the families (:func:`twist_family`), the rod fitted to the twist ones (:func:`twist_rod`) and the
+    tails (:func:`residual_flexibility`).  ``field``: the model's :class:`impact.shapes.ShapeField`."""
+    twist = twist_family(field, modal.point_xy_m)
+    omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
+    return residual_flexibility(field, modal.point_xy_m, omega, mass_xy_m, twist=twist,
+                                rod=twist_rod(modal, props, twist))

@@ -23,11 +23,11 @@ found by least squares (Levenberg-Marquardt, exact Jacobian from the eigen-deriv
 The modes are fitted one more at a time from a uniform rod with the first frequency (each fit
 starts from the last), which keeps each identified mode on the rod's mode of the same order.  The
 fit is used only when it reproduces every identified frequency within :data:`FREQUENCY_FIT_TOL`
-and the shapes within :data:`SHAPE_FIT_TOL` (:attr:`RodFit.ok`); a rod mode that the identification
-missed (nil at every measured point) breaks the order and fails that test.
+and the shapes within :data:`SHAPE_FIT_TOL` (:attr:`RodFit.ok`); a twist mode that the identification
+missed breaks the order, and the fit mostly fails (docs/whatif.rst: refused in 37 of 55 such cases).
 
 On the finite-element racket truths of the tests (four variants not in sample_data, modes to 1,
-1.4 and 2 kHz) the fitted rod's tail at the head's centre is within 0.87-1.27 of the truth's,
+1.4 and 2 kHz) the fitted rod's tail at the head's centre is within 0.88-1.25 of the truth's,
 where the asymptotic law gives 0.63-1.57 (``python -m tests.support.rod_tail``).
 
 Notes
@@ -69,10 +69,14 @@ SMOOTHING = 1e-2
 FREQUENCY_FIT_TOL = 0.01
 #: ... and the shapes within this (RMS over the largest |phi|)
 SHAPE_FIT_TOL = 0.1
+#: evaluations of the residuals at most per mode added (a good fit takes 6-60 on the tests' rackets)
+MAX_EVALUATIONS = 150
+#: a fit whose frequencies are this far off after a mode is added is abandoned (not ok)
+ABANDON_MISFIT = 0.05
 #: fewer identified twist modes than this say too little of the rod
 MIN_MODES = 2
 #: measured points nearer the long axis than this say nothing of the twist [m]
-AXIS_M = 0.01
+TWIST_POINT_M = 0.01
 
 
 @dataclass(frozen=True)
@@ -82,16 +86,16 @@ class Rod:
     Attributes
     ----------
     edges_m : (N_ELEMENTS + 1,)            the element edges from the butt [m]
-    inertia_per_m : (N_ELEMENTS,)          rotary inertia j of each element [kg m]
+    inertia_kg_m : (N_ELEMENTS,)           rotary inertia j of each element [kg m]
     torsion_stiffness_n_m2 : (N_ELEMENTS,) GJ of each element [N m^2]
-    omega : (n_nodes - 1,)                 the elastic angular frequencies, ascending [rad/s]
+    omega_rad_s : (n_nodes - 1,)           the elastic angular frequencies, ascending [rad/s]
     theta : (n_nodes, n_nodes - 1)         their mass-normalised nodal twists [1/(sqrt(kg) m)]
     """
 
     edges_m: np.ndarray
-    inertia_per_m: np.ndarray
+    inertia_kg_m: np.ndarray
     torsion_stiffness_n_m2: np.ndarray
-    omega: np.ndarray
+    omega_rad_s: np.ndarray
     theta: np.ndarray
 
     def twist(self, x_m, modes=slice(None)) -> np.ndarray:
@@ -131,7 +135,7 @@ class RodFit:
         up = slice(self.n_fitted, None)
         wa = self.rod.twist(a[:, 0], up) * a[:, 1:2]
         wb = self.rod.twist(b[:, 0], up) * b[:, 1:2]
-        return (wa / self.rod.omega[up] ** (2 * order)) @ wb.T
+        return (wa / self.rod.omega_rad_s[up] ** (2 * order)) @ wb.T
 
 
 def _interpolation(edges, x_m) -> np.ndarray:
@@ -145,10 +149,10 @@ def _interpolation(edges, x_m) -> np.ndarray:
     return out
 
 
-def rod_matrices(edges_m, inertia_per_m, torsion_stiffness_n_m2):
+def rod_matrices(edges_m, inertia_kg_m, torsion_stiffness_n_m2):
     """Stiffness [N m] and consistent mass [kg m^2] matrices of a rod of linear elements, (n_nodes, n_nodes)."""
     le = np.diff(np.asarray(edges_m, float))
-    k, m = np.asarray(torsion_stiffness_n_m2, float) / le, np.asarray(inertia_per_m, float) * le
+    k, m = np.asarray(torsion_stiffness_n_m2, float) / le, np.asarray(inertia_kg_m, float) * le
     n = le.size + 1
     K, M = np.zeros((n, n)), np.zeros((n, n))
     i = np.arange(n - 1)
@@ -161,11 +165,11 @@ def rod_matrices(edges_m, inertia_per_m, torsion_stiffness_n_m2):
     return K, M
 
 
-def rod_of(edges_m, inertia_per_m, torsion_stiffness_n_m2) -> Rod:
+def rod_of(edges_m, inertia_kg_m, torsion_stiffness_n_m2) -> Rod:
     """The free rod of these element values and its elastic modes."""
-    K, M = rod_matrices(edges_m, inertia_per_m, torsion_stiffness_n_m2)
+    K, M = rod_matrices(edges_m, inertia_kg_m, torsion_stiffness_n_m2)
     lam, vec = linalg.eigh(K, M)
-    return Rod(np.asarray(edges_m, float), np.asarray(inertia_per_m, float),
+    return Rod(np.asarray(edges_m, float), np.asarray(inertia_kg_m, float),
                np.asarray(torsion_stiffness_n_m2, float), np.sqrt(np.clip(lam[1:], 0.0, None)), vec[:, 1:])
 
 
@@ -253,17 +257,29 @@ def fit_rod(length_m, inertia_long_axis_kg_m2, omega_id, xy_m, phi) -> RodFit:
     -------
     RodFit
     """
-    omega_id = np.asarray(omega_id, float)
-    phi = np.asarray(phi, float).reshape(len(xy_m), -1)
+    omega_id = np.asarray(omega_id, float).reshape(-1)
+    xy = np.asarray(xy_m, float).reshape(-1, 2)
+    phi = np.asarray(phi, float).reshape(len(xy), -1)
     n, length, inertia = omega_id.size, float(length_m), float(inertia_long_axis_kg_m2)
-    prob = _Problem(length, inertia, omega_id, np.asarray(xy_m, float).reshape(-1, 2), phi)
+    if n == 0 or phi.shape[1] != n:
+        raise ValueError(f"fit_rod: {n} frequencies and {phi.shape[1]} shapes: give one shape a mode, and a mode")
+    if not (np.all(np.diff(omega_id) > 0) and omega_id[0] > 0):
+        raise ValueError("fit_rod: the identified frequencies must be positive and ascending")
+    if not (length > 0 and inertia > 0 and np.all(np.isfinite(phi)) and np.abs(phi).max() > 0):
+        raise ValueError("fit_rod: a positive length and I_GX and finite shapes, not all zero, are needed")
+    prob = _Problem(length, inertia, omega_id, xy, phi)
     gj0 = inertia / length * (omega_id[0] * length / np.pi) ** 2         # the uniform rod of the first frequency
     p = np.concatenate([np.full(KNOTS, np.log(inertia / length)), np.full(KNOTS, np.log(gj0))])
     for m in range(1, n + 1):
         p = optimize.least_squares(prob.residuals, p, jac=prob.jacobian, args=(m,), method="lm",
-                                   max_nfev=200 * p.size).x
-    j, gj, _, _, s, _ = prob._solve(p, n)
+                                   max_nfev=MAX_EVALUATIONS).x
+        _, _, lam, _, _, _ = prob._solve(p, m)
+        if np.max(np.abs(np.sqrt(np.maximum(lam[1:m + 1], 0.0)) / omega_id[:m] - 1)) > ABANDON_MISFIT:
+            break                       # the rod cannot follow these modes: no use fitting more of them
+    j, gj, _, _, _, _ = prob._solve(p, n)
     rod = rod_of(prob.edges, j, gj)
-    misfit = float(np.max(np.abs(rod.omega[:n] / omega_id - 1)))
+    s = prob.P @ rod.theta[:, :n]
+    s = s * np.where((s * phi).sum(axis=0) < 0, -1.0, 1.0)
+    misfit = float(np.max(np.abs(rod.omega_rad_s[:n] / omega_id - 1)))
     shape = float(np.sqrt(np.mean((s - phi) ** 2)) / prob.scale)
     return RodFit(rod, n, misfit, shape)

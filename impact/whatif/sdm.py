@@ -56,7 +56,7 @@ second-order term of the left-out modes (sum of phi phi^T / omega^4: the residua
 
 The r extra eigenvalues are the masses on the residual flexibility alone, far above the band,
 and are dropped (the N modes descending from the identified ones are kept by an assignment on
-their flexible components).  Each family's estimate is uncertain by a factor (1.3 for the twist
+their flexible components).  Each family's estimate is uncertain by a factor (1.5 for the twist
 of a fitted rod, 2 for an asymptotic law: :mod:`impact.whatif.residual`), so the truncation error
 of each new frequency is its larger change when every tail is divided or multiplied by its factor.
 The mass loading of mode k, epsilon_k = sum_i m_i phi_k(x_i, y_i)^2 (the added fraction of its modal
@@ -89,7 +89,8 @@ from impact.shapes import EXTRAPOLATION_M, HULL_TOLERANCE_M, shape_field
 from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
 from impact.shape_error import field_sigma
-from impact.whatif.residual import residual_flexibility, twist_family, twist_rod
+from impact.whatif.residual import estimate as estimate_residual
+from impact.whatif.rod import RodFit
 
 N_RIGID = 3
 #: pseudo-coordinates of the residual flexibility below this fraction of its largest eigenvalue are dropped
@@ -155,7 +156,7 @@ class Modification:
     near_image: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
     extrapolated: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
     twist_tail: str | None = None
-    rod: object = None
+    rod: RodFit | None = None
 
 
 def rigid_shapes(props, xy_m) -> np.ndarray:
@@ -242,11 +243,7 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     field = shape_field(modal)                   # one field for the shapes at the masses and the residual
     phi_m = shapes_at_points(modal, props, xy, warn=warn, field=field)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
-    tail = None
-    if residual:
-        twist = twist_family(field, modal.point_xy_m)
-        tail = residual_flexibility(field, modal.point_xy_m, omega, xy, twist=twist,
-                                    rod=twist_rod(modal, props, twist))
+    tail = estimate_residual(field, modal, props, xy) if residual else None
     # the estimate, and each family's tail divided and multiplied by its factor (the truncation error)
     solved = []
     for k in (0, -1, 1):
@@ -321,9 +318,7 @@ def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True,
     mk = np.ones(len(xy)) if mass_kg is None else np.asarray(mass_kg, float)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
     if residual is True:
-        twist = twist_family(field, modal.point_xy_m)
-        residual = residual_flexibility(field, modal.point_xy_m, omega, xy, twist=twist,
-                                        rod=twist_rod(modal, props, twist))
+        residual = estimate_residual(field, modal, props, xy)
     if residual is None or residual is False:
         r_mm, r_pm, r_2 = np.zeros((len(xy), len(xy))), np.zeros((len(modal.point_xy_m), len(xy))), np.zeros((len(xy),) * 2)
     else:

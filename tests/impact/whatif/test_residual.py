@@ -153,3 +153,48 @@ def test_the_residual_only_lowers_the_frequencies_however_small_or_clustered(cas
     # the truncation error (the change when the residual is halved or doubled) is of the size of the
     # change the residual made: about it for a small residual, never many times it
     assert np.all(with_r.truncation_error <= 3 * (f0 - f) / f + 1e-10), (case, with_r.truncation_error, (f0 - f) / f)
+
+
+def test_the_second_order_term_takes_the_rest_of_the_truncation_away():
+    """With the FE truth's own left-out modes as the residual -- R = sum phi phi^T / omega^2 and its second-order
+    term R_2 = sum phi phi^T / omega^4 (the residual inertia, the pseudo-coordinates' own mass block) -- 15 g at
+    3 and 9 o'clock on the four variants identified to 1 kHz: R alone leaves 0.1-0.3 % (the static correction
+    is too stiff), R + R_2 the FE truth's own discretisation (0.01-0.02 %)."""
+    from scipy import linalg
+
+    from sample_data import beam_fe
+    from sample_data import racket_truth as rt
+    from impact.whatif.residual import Residual, Tail
+    from impact.whatif.sdm import _solve, modification_basis, shapes_at_points
+    band = 1000.0
+    worst_r, worst_r2 = 0.0, 0.0
+    for folder, changes in wt.VARIANTS.values():
+        spec = wt.spec(folder, **changes)
+        model = wt.wide_model(folder, wt.solve(spec), "sample", band_hz=band)
+        m, props = model.modal, model.properties
+        masses = [(w * 0.015, x, y) for w, x, y in wt.lead_places(folder)["3 and 9 o'clock"]]
+        xy, mk = np.array([[x, y] for _, x, y in masses]), np.array([a for a, _, _ in masses])
+        edges, mu, j, ei, gj, _ = rt._tuned_distributions(spec)
+        lb, vb = linalg.eigh(*rt._bending_matrices(edges, mu, ei))
+        lt, vt = linalg.eigh(*rt._torsion_matrices(edges, j, gj))
+        lam, up_b, up_t = np.concatenate([lb[2:], lt[1:]]), vb[:, 2:], vt[:, 1:]
+
+        def shapes(p):
+            return np.hstack([beam_fe.hermite_interp(edges, up_b, p[:, 0]),
+                              beam_fe.linear_interp(edges, up_t, p[:, 0]) * p[:, 1:2]])
+        up = np.sqrt(lam) > 2 * np.pi * band
+        pm, pp, w2 = shapes(xy)[:, up], shapes(m.point_xy_m)[:, up], lam[up]
+        z = np.zeros((2, 2))
+        truth = wt.solve(spec, masses)
+        for second, name in ((z, "R"), ((pm / w2 ** 2) @ pm.T, "R2")):
+            res = Residual(Tail((pm / w2) @ pm.T, (pp / w2) @ pm.T, second, 1.0, "exact"),
+                           Tail(z, np.zeros((len(pp), 2)), z, 1.0, "none"))
+            psi, _, stiffness, own = modification_basis(m, props, xy, shapes_at_points(m, props, xy, warn=False),
+                                                        residual=res, mass_kg=mk)
+            omega, _ = _solve(psi, mk, 2 * np.pi * m.natural_frequency_hz, m.n_modes, stiffness, own)
+            err = float(np.max(np.abs(omega[:5] / (2 * np.pi) / truth.frequency_hz[:5] - 1)))
+            if name == "R":
+                worst_r = max(worst_r, err)
+            else:
+                worst_r2 = max(worst_r2, err)
+    assert worst_r > 1e-3 and worst_r2 < 3e-4, (worst_r, worst_r2)

@@ -49,18 +49,18 @@ def test_the_elastic_flexibility_of_a_uniform_rod_is_exact():
     j, gj = 1.7e-3, 45.0
     rod = _rod(lambda x: np.full_like(x, j), lambda x: np.full_like(x, gj))
     theta = rod.twist([L_M])[0]
-    np.testing.assert_allclose(np.sum(theta ** 2 / rod.omega ** 2), L_M / (3 * gj), rtol=0.5 / R.N_ELEMENTS ** 2)
+    np.testing.assert_allclose(np.sum(theta ** 2 / rod.omega_rad_s ** 2), L_M / (3 * gj), rtol=0.5 / R.N_ELEMENTS ** 2)
     n = np.arange(1, 5)
     exact = n * np.pi / L_M * np.sqrt(gj / j)
     h = L_M / R.N_ELEMENTS
-    assert np.all(np.abs(rod.omega[:4] / exact - 1) < 1.05 * (n * np.pi * h / L_M) ** 2 / 24)
+    assert np.all(np.abs(rod.omega_rad_s[:4] / exact - 1) < 1.05 * (n * np.pi * h / L_M) ** 2 / 24)
 
 
 def test_the_jacobian_is_the_derivative_of_the_residuals():
     rng = np.random.default_rng(3)
     rod = _heavy_head()
     xy, phi = _data(rod, 4, rng)
-    prob = R._Problem(L_M, 1.2e-3, rod.omega[:4], xy, phi)
+    prob = R._Problem(L_M, 1.2e-3, rod.omega_rad_s[:4], xy, phi)
     p = np.concatenate([np.log(2e-3) + 0.3 * rng.standard_normal(R.KNOTS), np.log(40.0) + 0.3 * rng.standard_normal(R.KNOTS)])
     for m in (1, 4):
         jac = prob.jacobian(p, m)
@@ -77,38 +77,73 @@ def test_the_fit_recovers_the_tail_of_a_rod_outside_its_class(n):
     rng = np.random.default_rng(n)
     rod = _heavy_head()
     xy, phi = _data(rod, n, rng)
-    inertia = float(np.sum(rod.inertia_per_m * np.diff(rod.edges_m)))
-    fit = R.fit_rod(L_M, inertia, rod.omega[:n], xy, phi)
+    inertia = float(np.sum(rod.inertia_kg_m * np.diff(rod.edges_m)))
+    fit = R.fit_rod(L_M, inertia, rod.omega_rad_s[:n], xy, phi)
     assert fit.ok and fit.frequency_misfit < 5e-3, fit
     at = np.array([[0.55, 0.1]])
-    true = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 2).sum())
+    true = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega_rad_s[n:] ** 2).sum())
     assert fit.tail(at, at)[0, 0] == pytest.approx(true, rel=0.05)
     # the second-order term: the same modes over omega^4
-    true_2 = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega[n:] ** 4).sum())
+    true_2 = float(((rod.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / rod.omega_rad_s[n:] ** 4).sum())
     assert fit.tail(at, at, order=2)[0, 0] == pytest.approx(true_2, rel=0.05)
     uniform = _rod(lambda x: np.full_like(x, inertia / L_M),
-                   lambda x: np.full_like(x, inertia / L_M * (rod.omega[0] * L_M / np.pi) ** 2))
-    start = float(((uniform.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / uniform.omega[n:] ** 2).sum())
+                   lambda x: np.full_like(x, inertia / L_M * (rod.omega_rad_s[0] * L_M / np.pi) ** 2))
+    start = float(((uniform.twist(at[:, 0], slice(n, None)) * 0.1) ** 2 / uniform.omega_rad_s[n:] ** 2).sum())
     assert start / true > 2.0
 
 
 def test_a_missed_mode_fails_the_fit_and_the_law_takes_over():
-    """An identification that missed the rod's second mode (nil at the points): its first, third and fourth
-    cannot be a rod's first three, so the fit is not used and the twist tail is the law's."""
+    """An identification that missed the rod's second mode (here simply dropped: it is not nil at the points):
+    the first, third and fourth cannot be a rod's first three, so the fit is refused (abandoned once its
+    frequencies are 5 % off) and residual_flexibility takes the twist tail from the law."""
     rng = np.random.default_rng(7)
     rod = _heavy_head()
     xy, phi = _data(rod, 4, rng)
     keep = [0, 2, 3]
-    inertia = float(np.sum(rod.inertia_per_m * np.diff(rod.edges_m)))
-    fit = R.fit_rod(L_M, inertia, rod.omega[keep], xy, phi[:, keep])
+    inertia = float(np.sum(rod.inertia_kg_m * np.diff(rod.edges_m)))
+    fit = R.fit_rod(L_M, inertia, rod.omega_rad_s[keep], xy, phi[:, keep])
     assert not fit.ok and fit.frequency_misfit > R.FREQUENCY_FIT_TOL
+    from impact.shapes import ShapeField
+    from modalid.data import ModalModel
+    pts = np.vstack([xy, xy * [1, -1]])
+    model = ModalModel(rod.omega_rad_s[keep] / (2 * np.pi), np.full(3, 0.01), tuple(str(i) for i in range(len(pts))),
+                       pts, ("face",) * len(pts), np.vstack([phi[:, keep], -phi[:, keep]]))
+    field = ShapeField(model.point_xy_m, model.mode_shape, model.face_mask)
+    res = residual_flexibility(field, pts, rod.omega_rad_s[keep], [[0.55, 0.1]], rod=fit)
+    assert res.twist.source == "law" and res.twist.factor == LAW_FACTOR and res.rod is fit
+
+
+def test_fit_rod_refuses_what_it_cannot_fit():
+    rod = _heavy_head()
+    xy, phi = _data(rod, 3, np.random.default_rng(1))
+    w = rod.omega_rad_s[:3]
+    for args, words in (((w[:0], xy, phi[:, :0]), "0 frequencies"), ((w[::-1], xy, phi[:, ::-1]), "ascending"),
+                        ((w, xy, 0 * phi), "not all zero"), ((w, xy, phi[:, :2]), "3 frequencies and 2 shapes")):
+        with pytest.raises(ValueError, match=words):
+            R.fit_rod(L_M, 1e-3, *args)
+
+
+def test_the_fit_is_cached_by_the_models_content():
+    """A what-if builds its modification three times: the fit is made once, and a model whose shapes differ
+    (a refit, another racket) gets its own."""
+    import dataclasses
+    model = wt.wide_model("is10", wt.truth("is10"), "sample", band_hz=1000.0)
+    m = model.modal
+    tw = twist_family(shape_field(m), m.point_xy_m)
+    first = twist_rod(m, model.properties, tw)
+    assert twist_rod(dataclasses.replace(m), model.properties, tw) is first
+    other = dataclasses.replace(m, mode_shape=m.mode_shape * 1.01)
+    again = twist_rod(other, model.properties, tw)
+    assert again is not first and again.ok
+    assert again.tail([[0.5, 0.1]], [[0.5, 0.1]]) != pytest.approx(first.tail([[0.5, 0.1]], [[0.5, 0.1]]), rel=1e-3)
 
 
 @pytest.mark.parametrize("band", [1000.0, 1400.0, 2000.0])
 def test_the_twist_tail_at_3_and_9_oclock_against_the_fe_truth(band):
     """On the four racket truths not in sample_data, identified to 1-2 kHz at the sample campaigns' points:
-    the fit is used, and its tail at tape on the rim at 3 and 9 o'clock is within ROD_FACTOR (1.3) of the
-    truth's own torsion modes above the band (0.88-1.25 measured), where the law is 0.6-1.6 off."""
+    the fit is used, and its tail at tape on the rim at 3 and 9 o'clock is within 1.3 of the truth's own
+    torsion modes above the band (0.88-1.25 measured; ROD_FACTOR, 1.5, leaves room for an error of I_GX),
+    where the law is 0.6-1.6 off."""
     worst_rod, worst_law = 1.0, 1.0
     for name, (folder, changes) in wt.VARIANTS.items():
         spec = wt.spec(folder, **changes)
@@ -127,12 +162,12 @@ def test_the_twist_tail_at_3_and_9_oclock_against_the_fe_truth(band):
         truth = (w / lam[up]) @ w.T
         res = residual_flexibility(field, m.point_xy_m, 2 * np.pi * m.natural_frequency_hz, xy, twist=tw, rod=fit)
         assert res.twist.source == "rod" and res.twist.factor == ROD_FACTOR
-        ratio = np.diag(res.twist.masses) / np.diag(truth)
+        ratio = np.diag(res.twist.masses_m_per_n) / np.diag(truth)
         phi = field(xy)
         law = np.diag((phi * np.where(tw, family_tail(2 * np.pi * m.natural_frequency_hz, tw), 0.0)) @ phi.T)
         worst_rod = max(worst_rod, float(np.max(np.maximum(ratio, 1 / ratio))))
         worst_law = max(worst_law, float(np.max(np.maximum(law / np.diag(truth), np.diag(truth) / law))))
         # the two pieces twist against each other: the cross term is the negative of the diagonal
-        np.testing.assert_allclose(res.twist.masses[0, 1], -res.twist.masses[0, 0], rtol=0.02)
-    assert worst_rod < ROD_FACTOR, worst_rod
+        np.testing.assert_allclose(res.twist.masses_m_per_n[0, 1], -res.twist.masses_m_per_n[0, 0], rtol=0.02)
+    assert worst_rod < 1.3 < ROD_FACTOR, worst_rod
     assert worst_law < LAW_FACTOR and worst_law > worst_rod, (worst_law, worst_rod)
