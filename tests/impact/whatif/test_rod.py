@@ -171,3 +171,17 @@ def test_the_twist_tail_at_3_and_9_oclock_against_the_fe_truth(band):
         np.testing.assert_allclose(res.twist.masses_m_per_n[0, 1], -res.twist.masses_m_per_n[0, 0], rtol=0.02)
     assert worst_rod < 1.3 < ROD_FACTOR, worst_rod
     assert worst_law < LAW_FACTOR and worst_law > worst_rod, (worst_law, worst_rod)
+
+
+def test_the_rods_matrices_and_interpolation_are_the_fe_truths():
+    """impact cannot import sample_data (the truth is kept apart from the toolkit), so the rod's linear elements
+    are written twice: they must be the same matrices, and the same interpolation between the nodes."""
+    rng = np.random.default_rng(5)
+    edges = np.sort(np.concatenate([[0.0, L_M], rng.uniform(0.0, L_M, 20)]))
+    j, gj = rng.uniform(1e-4, 1e-2, 21), rng.uniform(10.0, 100.0, 21)
+    for ours, theirs in zip(R.rod_matrices(edges, j, gj), beam_fe.torsion_matrices(edges, j, gj)):
+        np.testing.assert_allclose(ours, theirs, rtol=1e-13, atol=1e-13 * np.abs(theirs).max())
+    vec = rng.standard_normal((edges.size, 3))
+    x = rng.uniform(0.0, L_M, 50)
+    np.testing.assert_allclose(R._interpolation(edges, x) @ vec, beam_fe.linear_interp(edges, vec, x), rtol=1e-12,
+                               atol=1e-14)
