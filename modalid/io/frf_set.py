@@ -102,6 +102,10 @@ def read_frf_set(path) -> FrfSet:
         schema = schema_of(f)
         if schema != SCHEMA:
             hint = " (a racket model file, not an FRF set)" if schema == "racket-model" else ""
+            if schema is None:
+                raise SchemaError(f"an HDF5 file without a 'schema' attribute, not an FRF set of this toolkit "
+                                  f"(expected schema {SCHEMA!r}: write one with 'modalid frf')", file=path,
+                                  place="attribute 'schema'")
             raise SchemaError(f"schema is {schema!r}, expected {SCHEMA!r}{hint}", file=path,
                               place="attribute 'schema'")
         version = schema_version_of(f, path, SCHEMA_VERSION)

@@ -323,6 +323,10 @@ def read_model(path, require=("properties", "stringbed")) -> RacketModel:
         schema = schema_of(f)
         if schema != SCHEMA:
             hint = " (an FRF set: give it to 'modalid fit')" if schema == "frf-set" else ""
+            if schema is None:
+                raise SchemaError(f"an HDF5 file without a 'schema' attribute, not a racket model of this toolkit "
+                                  f"(expected schema {SCHEMA!r}: write one with 'modalid build')", file=path,
+                                  place="attribute 'schema'")
             raise SchemaError(f"schema is {schema!r}, expected {SCHEMA!r}{hint}", file=path, place="attribute 'schema'")
         schema_version_of(f, path, SCHEMA_VERSION)
         missing = [g for g in require if g not in f]

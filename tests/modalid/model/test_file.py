@@ -112,6 +112,15 @@ def test_unknown_schema_refused(tmp_path):
         f.attrs["schema"] = "something-else"
     with pytest.raises(SchemaError, match="schema is 'something-else', expected 'racket-model'"):
         read_model(p)
+    # an HDF5 file of someone else's: no schema at all (it read "schema is None")
+    empty = tmp_path / "empty.h5"
+    with h5py.File(empty, "w"):
+        pass
+    with pytest.raises(SchemaError, match="an HDF5 file without a 'schema' attribute, not a racket model"):
+        read_model(empty)
+    from modalid.io.frf_set import read_frf_set
+    with pytest.raises(SchemaError, match="an HDF5 file without a 'schema' attribute, not an FRF set"):
+        read_frf_set(empty)
 
 
 def test_truncated_file_refused(tmp_path):
