@@ -55,6 +55,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
+from modalid.identify.threads import blas_threads
+
 #: knots of log j and log GJ, evenly spaced from the butt to the tip
 KNOTS = 11
 #: linear elements of the rod
@@ -270,14 +272,15 @@ def fit_rod(length_m, inertia_long_axis_kg_m2, omega_id, xy_m, phi) -> RodFit:
     prob = _Problem(length, inertia, omega_id, xy, phi)
     gj0 = inertia / length * (omega_id[0] * length / np.pi) ** 2         # the uniform rod of the first frequency
     p = np.concatenate([np.full(KNOTS, np.log(inertia / length)), np.full(KNOTS, np.log(gj0))])
-    for m in range(1, n + 1):
-        p = optimize.least_squares(prob.residuals, p, jac=prob.jacobian, args=(m,), method="lm",
-                                   max_nfev=MAX_EVALUATIONS).x
-        _, _, lam, _, _, _ = prob._solve(p, m)
-        if np.max(np.abs(np.sqrt(np.maximum(lam[1:m + 1], 0.0)) / omega_id[:m] - 1)) > ABANDON_MISFIT:
-            break                       # the rod cannot follow these modes: no use fitting more of them
-    j, gj, _, _, _, _ = prob._solve(p, n)
-    rod = rod_of(prob.edges, j, gj)
+    with blas_threads(1):               # 61 x 61 eigenproblems: a threaded BLAS only waits on its threads
+        for m in range(1, n + 1):
+            p = optimize.least_squares(prob.residuals, p, jac=prob.jacobian, args=(m,), method="lm",
+                                       max_nfev=MAX_EVALUATIONS).x
+            _, _, lam, _, _, _ = prob._solve(p, m)
+            if np.max(np.abs(np.sqrt(np.maximum(lam[1:m + 1], 0.0)) / omega_id[:m] - 1)) > ABANDON_MISFIT:
+                break                   # the rod cannot follow these modes: no use fitting more of them
+        j, gj, _, _, _, _ = prob._solve(p, n)
+        rod = rod_of(prob.edges, j, gj)
     s = prob.P @ rod.theta[:, :n]
     s = s * np.where((s * phi).sum(axis=0) < 0, -1.0, 1.0)
     misfit = float(np.max(np.abs(rod.omega_rad_s[:n] / omega_id - 1)))
