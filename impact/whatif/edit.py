@@ -117,8 +117,8 @@ def _tail_words(mod: Modification) -> str:
         return (f"twist and bending: the asymptotic laws, since a rod fitted to the {fit.n_fitted} twist modes "
                 f"missed them by {fit.frequency_misfit:.1%} in frequency and {fit.shape_misfit:.0%} in shape")
     if mod.twist_tail == "law":
-        return ("twist and bending: the asymptotic laws, since a rod is fitted to 2 or more identified twist "
-                "modes only")
+        return ("twist and bending: the asymptotic laws, since no rod could be fitted (it needs 2 or more twist "
+                "modes at distinct frequencies, measured at 2 or more points off the long axis)")
     return "bending: the beam's asymptotic law (no twist mode)"
 
 

@@ -171,8 +171,9 @@ class Residual:
 
 
 def twist_rod(modal, props, twist) -> RodFit | None:
-    """The rod fitted to a modal model's twist modes (:func:`impact.whatif.rod.fit_rod`), or None when fewer
-    than :data:`impact.whatif.rod.MIN_MODES` or no measured point off the long axis.  Cached by the model's
+    """The rod fitted to a modal model's twist modes (:func:`impact.whatif.rod.fit_rod`), or None (the law) with
+    fewer than :data:`impact.whatif.rod.MIN_MODES` of them, fewer than two measured points off the long axis,
+    non-finite or nil shapes there, or two twist modes at one frequency.  Cached by the model's
     content (a what-if builds its modification three times)."""
     xy = np.asarray(modal.point_xy_m, float)
     off = np.abs(xy[:, 1]) > rod_fit.TWIST_POINT_M
@@ -184,6 +185,8 @@ def twist_rod(modal, props, twist) -> RodFit | None:
     phi = np.asarray(modal.mode_shape, float)[off][:, tw]
     order = np.argsort(omega, kind="stable")
     if not (np.all(np.isfinite(omega)) and np.all(omega > 0) and np.all(np.isfinite(phi)) and np.abs(phi).max() > 0):
+        return None
+    if np.any(np.diff(np.sort(omega)) <= 0):       # two twist modes at one frequency: no rod has them
         return None
     key = (length, inertia, omega[order].tobytes(), xy[off].tobytes(), phi[:, order].tobytes())
     return _cached_rod(key, length, inertia, omega[order], xy[off], phi[:, order])

@@ -135,7 +135,7 @@ class Modification:
         For each mass given (zero ones included), True when its nearest point of the shape field is a
         mirror image of a measured point across the long axis (:mod:`impact.mirror`), not a measured point.
     extrapolated : ndarray of bool (n_masses,)
-        For each mass given (zero ones included), True when its shapes are extrapolated (farther than
+        For each mass given (zero ones included, always False), True when its shapes are extrapolated (farther than
         :data:`EXTRAPOLATION_WARNING_M` from every point of the field, or outside their hull): its
         ``shape_error`` says nothing of how far off they are.
     twist_tail : str or None
@@ -278,7 +278,8 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     shape = shape_frequency_error(mk, u, vec[N_RIGID:N_RIGID + n], sigma)
     at = np.array([[m.x_m, m.y_m] for m in given])                      # every mass given, zero ones too
     near_image = field.mirrored_mask[np.argmin(((at[:, None, :] - field.point_xy_m[None]) ** 2).sum(-1), axis=1)]
-    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image, field.extrapolated(at),
+    far = field.extrapolated(at) & np.array([m.mass_kg > 0 for m in given])       # a zero mass changes nothing
+    return Modification(new, base, loading, N_RIGID + n, f_max, trunc, shape, vec, near_image, far,
                         None if tail is None else tail.twist.source, None if tail is None else tail.rod)
 
 

@@ -1,6 +1,8 @@
 """Human summaries of model files, in display units."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from modalid import units
@@ -114,10 +116,20 @@ def describe(model: RacketModel) -> str:
 
 
 def _edit_words(edit) -> str:
-    """One design edit of the provenance (impact whatif's record), in words."""
+    """One design edit of the provenance (impact whatif's record), in words; a record of another shape as it is."""
+    try:
+        return _edit_record_words(edit)
+    except (TypeError, ValueError, IndexError, KeyError):
+        return json.dumps(edit, default=str)
+
+
+def _edit_record_words(edit) -> str:
     words = [str(edit.get("edit", "edit"))]
     masses = edit.get("add_mass_kg_m_m") or []
     if masses:
+        masses = [[float(v) for v in m[:3]] for m in masses]
+        if any(len(m) != 3 for m in masses):
+            raise ValueError("a mass is (kg, x, y)")
         words.append(f"{len(masses)} point mass(es), {sum(m[0] for m in masses) / units.G:.2f} g: "
                      + ", ".join(f"{m[0] / units.G:g} g at ({m[1]:g}, {m[2]:g}) m" for m in masses))
     if edit.get("string_tension_n") is not None:

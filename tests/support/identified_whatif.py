@@ -11,8 +11,8 @@ truth with the same masses.
 1.1-1.3 kHz (6-8 identified, 3-5 of them twist), the twist tail from the fitted rod in every case (its
 frequencies within 0.14-0.54 %, shapes 0.18-0.42 %): the first five modes within 0.20 % of the truth at
 every place and mass, MAC >= 0.965 (0.965 once, where the tape brings a bending and a twist mode within
-1 Hz of each other and the identification's noise couples them); the error up to 2.7 times the printed
-estimate at the tip and the throat (errors <= 0.13 %), where a mode's identified mass normalisation is
+1 Hz of each other and the identification's noise couples them); the error 1.1, 1.4 and 2.7 times the
+printed estimate on three of the four (errors <= 0.20 %), where a mode's identified mass normalisation is
 1-2 % off (the estimate does not hold the identification's own error).
 """
 from __future__ import annotations

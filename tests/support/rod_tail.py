@@ -10,7 +10,8 @@ frequencies within 0.02-0.30 %, shapes within 0.08-0.52 %), the law 0.63-1.57.
 
 ``... noise``: the same with seeded noise on the shapes (1, 3 and 10 % of each mode's largest value, and a
 tenth of that on the frequencies; three draws each, seed 0): the tail over the truth's, "!" where the fit
-is refused (the law then).  Measured: 0.87-1.26 at 1-3 %, refused in 24 of the 36 draws at 10 %.
+is refused (the law then).  Measured: 0.87-1.33 at 1-3 %; at 10 % refused in 26 of the 36 draws, the
+accepted ones 0.80-1.18.
 
 ``... igx``: the same with I_GX given 10, 5 and 2 % off: the tail goes about as I_GX^-1.4 (the polar
 inertia and the mass-normalised shapes both set the scale of j), which is why ROD_FACTOR is 1.5, not 1.3.

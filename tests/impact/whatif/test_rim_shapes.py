@@ -315,10 +315,20 @@ def test_whatif_says_where_its_estimates_do_not_hold(tmp_path, capsys):
     e = wt.paired_errors(new.modal, wt.truth("is10", heavy), n=4)
     assert np.all(np.abs(e[:, 0]) < 0.001) and np.all(e[:, 1] > 0.99), e      # the pairing is the truth's
     assert "mode 3 (identified 4)" in out and "mode 4 (identified 3)" in out
+    # and the label is the SDM's own descent: new mode 3 is identified mode 4 in shape
+    mod = _quiet_edits(model, heavy)[1].modification
+    assert list(mod.base_index[:4]) == [0, 1, 3, 2]
+    assert wt.mac(new.modal.mode_shape[:, 2], model.modal.mode_shape[:, 3]) > 0.9
+    assert wt.mac(new.modal.mode_shape[:, 3], model.modal.mode_shape[:, 2]) > 0.9
+    # a zero mass (a sweep's 0 g level) beside measured ones hides no error estimate, and is not warned about
+    rc = impact_main(["whatif", str(src), *[a for m in heavy for a in ("--add-mass", *map(str, m))],
+                      "--add-mass", "0", "0.01", "0", "-o", str(tmp_path / "zero.h5")])
+    out, err = capsys.readouterr()
+    assert rc == 0 and "not estimated" not in out and "lies outside" not in err
     assert "not estimated" not in out
     wood = wt.identified_model("wood")
     write_model(tmp_path / "w.h5", wood)
     rc = impact_main(["whatif", str(tmp_path / "w.h5"), "--add-mass", "0.005", "0.5", "0.1",
                       "--add-mass", "0.005", "0.5", "-0.1", "-o", str(tmp_path / "wv.h5")])
     out = capsys.readouterr().out
-    assert rc == 0 and "the asymptotic laws, since a rod is fitted to 2 or more identified twist modes only" in out
+    assert rc == 0 and "the asymptotic laws, since no rod could be fitted (it needs 2 or more twist modes" in out

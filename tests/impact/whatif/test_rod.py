@@ -94,8 +94,8 @@ def test_the_fit_recovers_the_tail_of_a_rod_outside_its_class(n):
 
 def test_a_missed_mode_fails_the_fit_and_the_law_takes_over():
     """An identification that missed the rod's second mode (here simply dropped: it is not nil at the points):
-    the first, third and fourth cannot be a rod's first three, so the fit is refused (abandoned once its
-    frequencies are 5 % off) and residual_flexibility takes the twist tail from the law."""
+    the first, third and fourth cannot be a rod's first three, so the fit is refused and residual_flexibility
+    takes the twist tail from the law."""
     rng = np.random.default_rng(7)
     rod = _heavy_head()
     xy, phi = _data(rod, 4, rng)
@@ -111,6 +111,26 @@ def test_a_missed_mode_fails_the_fit_and_the_law_takes_over():
     field = ShapeField(model.point_xy_m, model.mode_shape, model.face_mask)
     res = residual_flexibility(field, pts, rod.omega_rad_s[keep], [[0.55, 0.1]], rod=fit)
     assert res.twist.source == "law" and res.twist.factor == LAW_FACTOR and res.rod is fit
+
+
+def test_two_twist_modes_at_one_frequency_take_the_law():
+    """A model with two twist modes at one frequency (a file can hold it): no rod has them, so no fit -- and
+    no error: the what-if runs on the law (fit_rod itself refuses the frequencies)."""
+    import dataclasses
+    import warnings
+
+    from impact.whatif import apply_edits
+    model = wt.identified_model("is10")
+    m = model.modal
+    tw = twist_family(shape_field(m), m.point_xy_m)
+    f = m.natural_frequency_hz.copy()
+    f[np.flatnonzero(tw)] = f[np.flatnonzero(tw)].mean()
+    same = model.replace(modal=dataclasses.replace(m, natural_frequency_hz=f))
+    assert twist_rod(same.modal, model.properties, tw) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        new, report = apply_edits(same, [(0.005, 0.5089, 0.1446), (0.005, 0.5089, -0.1446)])
+    assert report.modification.twist_tail == "law" and np.all(np.isfinite(new.modal.natural_frequency_hz))
 
 
 def test_fit_rod_refuses_what_it_cannot_fit():

@@ -179,6 +179,10 @@ def test_cli_writes_the_variant_with_provenance(tmp_path, capsys):
     shown = describe_file(tmp_path / "t2.h5")
     assert "edit 1: whatif; 1 point mass(es), 4.00 g: 4 g at (0.69, 0) m; of 'IS-10'" in shown
     assert "edit 2: whatif; 1 point mass(es), 2.00 g: 2 g at (0.05, 0) m; of 'IS-10 tape'" in shown
+    # a record of another shape is shown as it is, not a traceback
+    from modalid.model.show import _edit_words
+    assert _edit_words({"edit": "whatif", "add_mass_kg_m_m": [[0.003]]}) == '{"edit": "whatif", "add_mass_kg_m_m": [[0.003]]}'
+    assert "a" in _edit_words({"add_mass_kg_m_m": [["a", 1, 2]]})
 
 
 def test_rigid_racket_gets_the_properties_only():
