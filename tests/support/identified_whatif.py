@@ -62,29 +62,35 @@ def identified(folder, variant, band_hz, pulse_s, workdir):
     return read_model(out)
 
 
-def main():          # pragma: no cover - a measurement, printed
+def lead_tape(model, folder, variant):
+    """Yield (place, grams, errors (n, 2) of paired_errors, the what-if's report) for 5, 10 and 15 g at the tip,
+    at 3 and 9 o'clock and at the throat, against the FE truth with the same masses."""
     from impact.whatif import apply_edits
     from modalid.errors import PhysicsWarning
     from tests.support import whatif_truth as wt
+    spec = wt.spec(folder, **(wt.VARIANTS[variant][1] if variant else {}))
+    for place in ("12 o'clock", "3 and 9 o'clock", "throat"):
+        for g in (5.0, 10.0, 15.0):
+            masses = [(w * g * 1e-3, x, y) for w, x, y in wt.lead_places(folder)[place]]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", PhysicsWarning)
+                new, report = apply_edits(model, masses)
+            yield place, g, wt.paired_errors(new.modal, wt.solve(spec, masses), n=min(5, new.modal.n_modes)), report
+
+
+def main():          # pragma: no cover - a measurement, printed
     for name, folder, variant, band, pulse in CASES:
         with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
             warnings.simplefilter("ignore")
             model = identified(folder, variant, band, pulse, Path(tmp))
-        spec = wt.spec(folder, **(wt.VARIANTS[variant][1] if variant else {}))
         worst = (0.0, 1.0, 0.0)
         fit = None
-        for place in ("12 o'clock", "3 and 9 o'clock", "throat"):
-            for g in (5.0, 10.0, 15.0):
-                masses = [(w * g * 1e-3, x, y) for w, x, y in wt.lead_places(folder)[place]]
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", PhysicsWarning)
-                    new, rep = apply_edits(model, masses)
-                e = wt.paired_errors(new.modal, wt.solve(spec, masses), n=min(5, new.modal.n_modes))
-                mod = rep.modification
-                est = (mod.truncation_error + 2 * mod.shape_error + 2e-4)[:len(e)]
-                fit = mod.rod if mod.rod is not None else fit
-                worst = (max(worst[0], float(np.abs(e[:, 0]).max())), min(worst[1], float(e[:, 1].min())),
-                         max(worst[2], float(np.max(np.abs(e[:, 0]) / est))))
+        for _, _, e, rep in lead_tape(model, folder, variant):
+            mod = rep.modification
+            est = (mod.truncation_error + 2 * mod.shape_error + 2e-4)[:len(e)]
+            fit = mod.rod if mod.rod is not None else fit
+            worst = (max(worst[0], float(np.abs(e[:, 0]).max())), min(worst[1], float(e[:, 1].min())),
+                     max(worst[2], float(np.max(np.abs(e[:, 0]) / est))))
         rod = ("no rod" if fit is None else
                f"rod {'used' if fit.ok else 'refused'} ({fit.n_fitted} twist modes, frequencies within "
                f"{fit.frequency_misfit:.2%}, shapes {fit.shape_misfit:.2%})")

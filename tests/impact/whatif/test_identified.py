@@ -14,10 +14,6 @@ import numpy as np
 import pytest
 
 from tests.support import identified_whatif as iw
-from tests.support import whatif_truth as wt
-
-from impact.whatif import apply_edits
-from modalid.errors import PhysicsWarning
 
 pytestmark = pytest.mark.numerics
 
@@ -33,16 +29,9 @@ def test_lead_tape_on_identified_models_against_the_fe_truth(case, tmp_path):
         warnings.simplefilter("ignore")
         model = iw.identified(folder, variant, band, pulse, Path(tmp_path))
     assert model.modal.n_modes >= 6
-    spec = wt.spec(folder, **(wt.VARIANTS[variant][1] if variant else {}))
     macs = []
-    for place in ("12 o'clock", "3 and 9 o'clock", "throat"):
-        for g in (5.0, 10.0, 15.0):
-            masses = [(w * g * 1e-3, x, y) for w, x, y in wt.lead_places(folder)[place]]
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", PhysicsWarning)
-                new, report = apply_edits(model, masses)
-            e = wt.paired_errors(new.modal, wt.solve(spec, masses))
-            assert np.all(np.abs(e[:, 0]) < 0.003), (name, place, g, e)
-            assert report.modification.twist_tail == "rod", report.modification.rod
-            macs.append(e[:, 1].min())
+    for place, g, e, report in iw.lead_tape(model, folder, variant):
+        assert np.all(np.abs(e[:, 0]) < 0.003), (name, place, g, e)
+        assert report.modification.twist_tail == "rod", report.modification.rod
+        macs.append(e[:, 1].min())
     assert min(macs) > 0.95 and np.sum(np.array(macs) <= 0.98) <= 1, (name, macs)
