@@ -201,7 +201,7 @@ def predict(model, xy: np.ndarray, cond, *, keep_point_amplitudes: bool | None =
         freq, phi_j = np.zeros((1, 0)), np.zeros((1, len(xy_on), 0))
     else:
         freq = np.asarray(modal.natural_frequency_hz, dtype=float)[None, :]
-        phi_j = vibration.face_shapes(modal)(xy_on)[None]
+        phi_j = vibration.face_shapes(modal, props)(xy_on)[None]
     k = kernel(**point_inputs(props, xy_on, cond), ball_mass_kg=model.ball.mass_kg, law=sb.law, params=sb.params,
                ball_law=sb.ball_law, ball_params=sb.ball_params, e_bg_intercept=sb.e_bg_intercept,
                e_bg_slope_s_per_m=sb.e_bg_slope_s_per_m, freq=freq, phi_j=phi_j)

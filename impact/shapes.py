@@ -19,7 +19,10 @@ fields reproduced exactly) and a blend between them:
   a twist y theta(x) whose rate theta varies along x (a polynomial of degree
   :data:`TWIST_TREND_DEGREE`): the head's cross-sections turn nearly rigidly in its low
   modes, and the thin plate's energy would otherwise flatten the twist towards a rim
-  point (docs/shapes.rst measures it).
+  point (docs/shapes.rst measures it).  With the racket's properties (:func:`shape_field`)
+  and a rod that fits the twist modes (:mod:`impact.twist`), G interpolates phi - y theta_k(x)
+  instead, theta_k the fitted rod's twist of mode k, and adds it back: 3-4 times closer to
+  the truth beside the throat and along the rim where the points say least of the twist.
 
 With delta(x) the distance from x to the convex hull of the face points and
 w = s(delta / t), s(u) = 6u^5 - 15u^4 + 10u^3 on [0, 1] (0 below, 1 above; C^2),
@@ -366,13 +369,15 @@ class ShapeField:
     the shapes (each column is interpolated on its own with the same weights).
     """
 
-    def __init__(self, point_xy_m, mode_shape, face_mask, *, mirror=True, parity=None, twist_trend=True):
+    def __init__(self, point_xy_m, mode_shape, face_mask, *, mirror=True, parity=None, twist_trend=True,
+                 twist=None):
         xy = np.asarray(point_xy_m, float).reshape(-1, 2)
         phi = np.asarray(mode_shape, float).reshape(xy.shape[0], -1)
         face = np.asarray(face_mask, bool).reshape(-1)
         if not face.any():
             raise InputError("no point of /modal is on the face (region 'face'), so the mode shapes cannot be "
                              "interpolated", place="group /modal")
+        self._twist = self._pending = None
         #: for each point the field uses, the measured point it is the mirror image of (-1: measured itself)
         self.mirror_source = np.full(len(xy), -1)
         #: each column's parity across the long axis, +1 even, -1 odd, 0 none clear (impact.mirror.parity);
@@ -423,6 +428,11 @@ class ShapeField:
             rim = ~inner & (np.abs(xy[:, 1]) > AXIS_BAND_M)
             trend = TWIST_TREND_DEGREE if twist_trend and rim.any() else 0
             self._all = FaceShapes(xy[head], phi[head], twist_degree=trend)
+            self._head = head
+            # the fitted rod's twist: a TwistTrend, or a callable that makes one from this field (or None),
+            # called only when the field is first wanted beyond the face points (no fit for a prediction
+            # inside them)
+            self._pending = twist if twist_trend else None
 
     @property
     def mirrored_mask(self) -> np.ndarray:
@@ -461,8 +471,25 @@ class ShapeField:
         q = np.asarray(xy_m, float).reshape(-1, 2)
         return self.axis_weight(q[:, 0]) * (1.0 - _smooth_step(np.abs(q[:, 1]) / TAPER_M))
 
+    @property
+    def twist(self):
+        """The fitted rod's twist (:class:`impact.twist.TwistTrend`) the spline through the head's points rests
+        on, or None (the polynomial twist trend: module doc)."""
+        if self._pending is not None:
+            pending, self._pending = self._pending, None
+            trend = pending if hasattr(pending, "columns") else pending(self)
+            if trend is not None:
+                # the rod's twist y theta(x) is the trend, the spline interpolates what is left (module doc)
+                xy, phi = self._xy[self._head], self.used_shape[self._head]
+                self._all = FaceShapes(xy, phi - xy[:, 1:2] * trend(xy[:, 0]))
+                self._twist = trend
+        return self._twist
+
     def _outer(self, q):
+        twist = self.twist
         g = self._all(q)
+        if twist is not None:
+            g = g + q[:, 1:2] * twist(q[:, 0])
         v = self.axis_weight(q[:, 0])
         on = v > 0
         if on.any():
@@ -510,12 +537,27 @@ def mirror_images_lacking(point_xy_m) -> bool:
 PARITY_EXTRA = "mode_parity"
 
 
-def shape_field(modal) -> ShapeField:
-    """The :class:`ShapeField` of a :class:`modalid.data.ModalModel` (all its points); a bootstrap replica's
-    takes the nominal modes' parities from its extra :data:`PARITY_EXTRA` when it has one."""
-    par = modal.extras.get(PARITY_EXTRA) if modal.extras else None
-    return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask,
-                      parity=None if par is None else np.asarray(par[0]))
+def shape_field(modal, props=None) -> ShapeField:
+    """The :class:`ShapeField` of a :class:`modalid.data.ModalModel` (all its points).
+
+    With the racket's properties (``props``, its length and I_GX) the spline through the head's points rests on
+    the twist of a free rod fitted to the twist modes (:func:`impact.twist.twist_trend`), where one fits: beside
+    the throat and along the rim, where the measured points say least of the twist.  A bootstrap replica takes
+    the nominal modes' parities and trend from its extras :data:`PARITY_EXTRA` and :data:`TWIST_EXTRA`.
+    """
+    extras = modal.extras or {}
+    par = extras.get(PARITY_EXTRA)
+    parity = None if par is None else np.asarray(par[0])
+    trend = extras.get(TWIST_EXTRA)
+    if trend is None and props is not None and modal.n_modes:
+        def trend(field):                       # fitted when the field is first wanted beyond the face points
+            from impact.twist import twist_trend
+            return twist_trend(modal, props, field)
+    return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask, parity=parity, twist=trend)
+
+
+#: the extra of a replica's /modal that carries its nominal modes' twist trend (in memory only)
+TWIST_EXTRA = "twist_trend"
 
 
 #: the flag word of an impact point whose shapes are extrapolated (farther than EXTRAPOLATION_M from every point)

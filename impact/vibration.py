@@ -171,14 +171,15 @@ def vibration_energy(shape_at_impact, spectrum_n_s):
 from impact.shapes import MAX_FACE_POINTS, FaceShapes, shape_field  # noqa: E402,F401
 
 
-def face_shapes(modal):
-    """The shapes at impact points of a :class:`modalid.data.ModalModel`: its one shape field.
+def face_shapes(modal, props=None):
+    """The shapes at impact points of a :class:`modalid.data.ModalModel`: its one shape field (with the racket's
+    properties ``props``, resting on the fitted rod's twist: :func:`impact.shapes.shape_field`).
 
     :class:`impact.shapes.ShapeField` through every point of the model, face and frame: the
     :class:`impact.shapes.FaceShapes` spline through the face points inside them (unchanged there), the
     frame points towards the rim.  Called with points (n, 2) [m] like :class:`impact.shapes.FaceShapes`.
     """
-    return shape_field(modal)
+    return shape_field(modal, props)
 
 
 def shapes_at(modal, props, xy_m) -> np.ndarray:
@@ -202,7 +203,7 @@ def shapes_at(modal, props, xy_m) -> np.ndarray:
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
     if modal is None:
         return np.zeros((len(xy), 0))
-    phi = face_shapes(modal)(xy)
+    phi = face_shapes(modal, props)(xy)
     if props is not None:
         phi[~props.on_face(xy[:, 0], xy[:, 1])] = np.nan
     return phi

@@ -39,7 +39,7 @@ FLOORS = [
     ("impact physics", ["impact.conditions", "impact.defaults", "impact.result", "impact.racket", "impact.points",
                         "impact.io", "impact.contact", "impact.massprops", "impact.swing", "impact.restitution",
                         "impact.vibration", "impact.stability", "impact.shape_error", "impact.shapes", "impact.mirror",
-                        "impact.invariants"]),
+                        "impact.invariants", "impact.twist"]),
     ("impact methods", ["impact.approximate", "impact.timedomain", "impact.timedomain.*"]),
     ("impact chain", ["impact.chain", "impact.methods"]),
     ("impact analysis", ["impact.analysis", "impact.analysis.*"]),

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from impact import approximate, shape_error, vibration
-from impact.shapes import PARITY_EXTRA, ShapeField, shape_field
+from impact.shapes import PARITY_EXTRA, TWIST_EXTRA, ShapeField, shape_field
 from impact.conditions import Conditions
 from impact.result import COLUMNS
 from modalid.errors import InputError
@@ -64,6 +64,8 @@ class ReplicaInputs:
     notes : tuple of str                  what was held fixed, what was filled in
     mode_parity : ndarray (m,) of int or None   the nominal modes' parities, which every replica's shape
         field takes (:mod:`impact.mirror`; None: not needed, no point lacks its mirror image)
+    twist_trend : impact.twist.TwistTrend or None   the nominal field's fitted-rod twist, which every
+        replica's field rests on too (:func:`impact.shapes.shape_field`; None: no rod fits)
     """
 
     n_replicas: int
@@ -74,6 +76,7 @@ class ReplicaInputs:
     numbers: dict
     notes: tuple = field(default_factory=tuple)
     mode_parity: Any = None
+    twist_trend: Any = None
 
 
 def has_replicas(model) -> bool:
@@ -123,8 +126,9 @@ def replica_inputs(model) -> ReplicaInputs:
     if mr is not None and sr is not None and mr.n_replicas != sr.n_replicas:
         notes.append(f"{mr.n_replicas} modal and {sr.n_replicas} string-bed replicas: the shorter set is reused "
                      f"cyclically")
-    parity = shape_field(model.modal).parity if model.modal is not None and model.modal.n_modes else None
-    return ReplicaInputs(R, f, z, phi, beds, numbers, tuple(notes), parity)
+    nominal = shape_field(model.modal, model.properties) if model.modal is not None and model.modal.n_modes else None
+    return ReplicaInputs(R, f, z, phi, beds, numbers, tuple(notes), None if nominal is None else nominal.parity,
+                         None if nominal is None else nominal.twist)
 
 
 # --------------------------------------------------------------------------- the vectorised chain
@@ -143,6 +147,8 @@ def _replica_modal(model, inputs: ReplicaInputs, r: int):
     # the replica's shape field takes the nominal modes' parities (impact.mirror; impact.shapes.shape_field)
     par = inputs.mode_parity
     extras = dict(m.extras) if par is None else {**m.extras, PARITY_EXTRA: (np.asarray(par, int), "1")}
+    if inputs.twist_trend is not None:                   # and the nominal field's fitted-rod twist
+        extras[TWIST_EXTRA] = inputs.twist_trend
     return dataclasses.replace(m, natural_frequency_hz=inputs.frequency_hz[r],
                                damping_ratio=inputs.damping_ratio[r], mode_shape=inputs.mode_shape[r], extras=extras)
 
@@ -177,8 +183,9 @@ def _approximate(model, xy, cond: Conditions, inputs: ReplicaInputs, shape_inter
         stack = np.moveaxis(phi_all, 0, 1).reshape(n_pts, R * m)    # (n_points, R m): linear in the shapes
         # the replicas take the nominal modes' parities (impact.mirror): one set of mirror images for all
         par = inputs.mode_parity
-        phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask,
-                           parity=None if par is None else np.tile(par, R))(xy_on)
+        trend = inputs.twist_trend
+        phi_j = ShapeField(modal.point_xy_m, stack, modal.face_mask, parity=None if par is None else np.tile(par, R),
+                           twist=None if trend is None else trend.tiled(R))(xy_on)
         phi_j = np.moveaxis(phi_j.reshape(len(xy_on), R, m), 1, 0)             # (R, n_on, m)
         if shape_interpolation:                     # the error between the measured points (impact.shape_error)
             sig = shape_error.field_sigma(modal.point_xy_m, np.asarray(modal.mode_shape), modal.face_mask, xy_on)

@@ -149,7 +149,7 @@ def setup(model, xy, conditions: Conditions, steps_per_contact=DEFAULT_STEPS_PER
         freq, zeta, phi = np.zeros(0), np.zeros(0), np.zeros((len(x), 0))
     else:
         freq, zeta = np.asarray(modal.natural_frequency_hz, float), np.asarray(modal.damping_ratio, float)
-        phi = face_shapes(modal)(np.column_stack([x, y]))
+        phi = face_shapes(modal, model.properties)(np.column_stack([x, y]))
     kd, dd = modal_diagonals(freq, zeta)
     c = output_vectors(body, x, y, phi)
     g = input_vectors(body, x, y, phi)

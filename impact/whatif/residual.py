@@ -21,8 +21,8 @@ The identified modes are sorted into the two families of an out-of-plane racket 
 (:func:`twist_family`): TWIST (the shape odd across the long axis, w = y theta(x), a rod's
 modes) and BEND (even, w = v(x), a beam's).
 
-Twist: a free rod fitted to the identified twist modes and to I_GX (:mod:`impact.whatif.rod`),
-when it reproduces them (:attr:`impact.whatif.rod.RodFit.ok`); its own modes above the fitted
+Twist: a free rod fitted to the identified twist modes and to I_GX (:mod:`impact.twist`),
+when it reproduces them (:attr:`impact.twist.RodFit.ok`); its own modes above the fitted
 ones are the left-out ones, so that
 
 .. math::
@@ -76,32 +76,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from impact.whatif import rod as rod_fit
-from impact.whatif.rod import RodFit
-
-#: model points within this of the long axis (|y|) say nothing about twist [m]
-AXIS_M = 0.005
+from impact.twist import RodFit, twist_family, twist_rod  # noqa: F401  (twist_family, twist_rod: re-exported)
 #: the law's tail is taken good within this factor either way (0.6-1.9 of the FE truths', module doc)
 LAW_FACTOR = 2.0
 #: the fitted rod's within this: 0.88-1.25 of the FE truths' at the head's centre with exact data
-#: (:mod:`impact.whatif.rod`), and the tail goes about as I_GX^-1.4 (the polar inertia and the mass-normalised
+#: (:mod:`impact.twist`), and the tail goes about as I_GX^-1.4 (the polar inertia and the mass-normalised
 #: shapes both set the scale of j), so a few per cent of error in a measured I_GX moves it 5-15 % more
 ROD_FACTOR = 1.5
-
-
-def twist_family(field, point_xy_m) -> np.ndarray:
-    """True for each mode whose shape is mostly odd across the long axis (a twist), (n_modes,) bool.
-
-    The field (:class:`impact.shapes.ShapeField`) at the model points off the axis, phi(x, y), and
-    at their mirror images, phi(x, -y): odd part phi(x, y) - phi(x, -y), even part the sum; a mode
-    is a twist when the odd part's energy is the larger.  Without points off the axis no mode is.
-    """
-    xy = np.asarray(point_xy_m, float).reshape(-1, 2)
-    off = xy[np.abs(xy[:, 1]) > AXIS_M]
-    if not len(off):
-        return np.zeros(field(xy[:1]).shape[1], bool)
-    a, b = field(off), field(off * np.array([1.0, -1.0]))
-    return ((a - b) ** 2).sum(axis=0) > ((a + b) ** 2).sum(axis=0)
 
 
 def family_tail(omega, twist) -> np.ndarray:
@@ -136,7 +117,7 @@ class Tail:
     second_order_m_s2_per_n : (m, m)   its second-order term, sum over the left-out modes of phi phi^T / omega^4
                                        (the residual inertia) [m s^2/N]
     factor : float           the estimate is taken good within this factor either way [-]
-    source : str             "rod" (:mod:`impact.whatif.rod`), "law" (module doc) or "none"
+    source : str             "rod" (:mod:`impact.twist`), "law" (module doc) or "none"
     """
 
     masses_m_per_n: np.ndarray
@@ -153,7 +134,7 @@ class Residual:
     Attributes
     ----------
     twist, bend : Tail
-    rod : impact.whatif.rod.RodFit or None   the rod fitted to the twist modes, used or not (its ``ok``)
+    rod : impact.twist.RodFit or None   the rod fitted to the twist modes, used or not (its ``ok``)
     """
 
     twist: Tail
@@ -170,39 +151,6 @@ class Residual:
         return tuple(sum(f * getattr(t, name) for f, t in parts) for name in ("masses_m_per_n", "points_m_per_n", "second_order_m_s2_per_n"))
 
 
-def twist_rod(modal, props, twist) -> RodFit | None:
-    """The rod fitted to a modal model's twist modes (:func:`impact.whatif.rod.fit_rod`), or None (the law) with
-    fewer than :data:`impact.whatif.rod.MIN_MODES` of them, fewer than two measured points off the long axis,
-    non-finite or nil shapes there, or two twist modes at one frequency.  Cached by the model's
-    content (a what-if builds its modification three times)."""
-    xy = np.asarray(modal.point_xy_m, float)
-    off = np.abs(xy[:, 1]) > rod_fit.TWIST_POINT_M
-    tw = np.asarray(twist, bool)
-    length, inertia = float(props.length_m), float(props.inertia_long_axis_kg_m2)
-    if tw.sum() < rod_fit.MIN_MODES or off.sum() < 2 or not (length > 0 and inertia > 0):
-        return None
-    omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)[tw]
-    phi = np.asarray(modal.mode_shape, float)[off][:, tw]
-    order = np.argsort(omega, kind="stable")
-    if not (np.all(np.isfinite(omega)) and np.all(omega > 0) and np.all(np.isfinite(phi)) and np.abs(phi).max() > 0):
-        return None
-    if np.any(np.diff(np.sort(omega)) <= 0):       # two twist modes at one frequency: no rod has them
-        return None
-    key = (length, inertia, omega[order].tobytes(), xy[off].tobytes(), phi[:, order].tobytes())
-    return _cached_rod(key, length, inertia, omega[order], xy[off], phi[:, order])
-
-
-_ROD_CACHE: dict = {}
-
-
-def _cached_rod(key, length, inertia, omega, xy, phi):
-    if key not in _ROD_CACHE:
-        if len(_ROD_CACHE) > 16:
-            _ROD_CACHE.clear()
-        _ROD_CACHE[key] = rod_fit.fit_rod(length, inertia, omega, xy, phi)
-    return _ROD_CACHE[key]
-
-
 def residual_flexibility(field, point_xy_m, omega, mass_xy_m, *, twist=None, rod=None) -> Residual:
     """Estimated residual of the left-out modes at the masses and between the model points and the masses.
 
@@ -214,7 +162,7 @@ def residual_flexibility(field, point_xy_m, omega, mass_xy_m, *, twist=None, rod
     omega : (N,)                 the identified angular frequencies [rad/s]
     mass_xy_m : (n_masses, 2)    the masses' points [m]
     twist : (N,) bool, optional  the twist family (default :func:`twist_family`)
-    rod : impact.whatif.rod.RodFit, optional
+    rod : impact.twist.RodFit, optional
         The rod fitted to the twist modes (:func:`twist_rod`): when it fits (``rod.ok``), the twist
         family's tail is its modes above the fitted ones, within :data:`ROD_FACTOR`; otherwise the
         law's, within :data:`LAW_FACTOR`.

@@ -90,7 +90,7 @@ from modalid.data import ModalModel
 from modalid.errors import InputError, PhysicsWarning
 from impact.shape_error import field_sigma
 from impact.whatif.residual import estimate as estimate_residual
-from impact.whatif.rod import RodFit
+from impact.twist import RodFit
 
 N_RIGID = 3
 #: pseudo-coordinates of the residual flexibility below this fraction of its largest eigenvalue are dropped
@@ -140,8 +140,8 @@ class Modification:
         ``shape_error`` says nothing of how far off they are.
     twist_tail : str or None
         Where the twist family's residual came from: "rod" (a rod fitted to the twist modes,
-        :mod:`impact.whatif.rod`), "law" (the asymptotic law), "none" (no twist mode); None: no residual.
-    rod : impact.whatif.rod.RodFit or None
+        :mod:`impact.twist`), "law" (the asymptotic law), "none" (no twist mode); None: no residual.
+    rod : impact.twist.RodFit or None
         The rod fitted to the twist modes, used or not (its ``ok``).
     """
 
@@ -189,7 +189,7 @@ def shapes_at_points(modal, props, xy_m, *, warn=True, field=None) -> np.ndarray
     """
 
     xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
-    field = shape_field(modal) if field is None else field
+    field = shape_field(modal, props) if field is None else field
     out = field(xy)
     if warn:
         near = field.nearest_m(xy)
@@ -240,7 +240,7 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
         return Modification(modal, np.arange(n), np.zeros(n), N_RIGID + n, f_max, np.zeros(n), np.zeros(n))
     mk = np.array([m.mass_kg for m in masses])
     xy = np.array([[m.x_m, m.y_m] for m in masses])
-    field = shape_field(modal)                   # one field for the shapes at the masses and the residual
+    field = shape_field(modal, props)            # one field for the shapes at the masses and the residual
     phi_m = shapes_at_points(modal, props, xy, warn=warn, field=field)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
     tail = estimate_residual(field, modal, props, xy) if residual else None
@@ -314,7 +314,7 @@ def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True,
     pseudo_mass : ndarray (r, r)               the racket's own mass in them [-]
     """
     xy = np.asarray(xy_m, float).reshape(-1, 2)
-    field = shape_field(modal) if field is None else field
+    field = shape_field(modal, props) if field is None else field
     phi_m = shapes_at_points(modal, props, xy, warn=False, field=field) if phi_at_masses is None else phi_at_masses
     mk = np.ones(len(xy)) if mass_kg is None else np.asarray(mass_kg, float)
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)

@@ -1,9 +1,9 @@
-"""The measurements behind impact.whatif.rod: the fitted rod's twist tail against the FE truth's, and the law's.
+"""The measurements behind impact.twist: the fitted rod's twist tail against the FE truth's, and the law's.
 
 ``python -m tests.support.rod_tail`` prints, for the four variant rackets of whatif_truth.VARIANTS
 identified at the sample campaigns' points to 1, 1.4 and 2 kHz, the tail of the twist modes above the
 band at the head's centre -- sum over them of theta(x_c)^2 / omega^2 -- from the rod fitted to the
-identified twist modes (:func:`impact.whatif.rod.fit_rod`) and from the asymptotic law
+identified twist modes (:func:`impact.twist.fit_rod`) and from the asymptotic law
 (:func:`impact.whatif.residual.family_tail`), each over the truth's own (1.0 is exact), and how well the
 rod reproduced the identified frequencies and shapes.  Measured on 2026-12-24: the rod 0.88-1.25 (its
 frequencies within 0.02-0.30 %, shapes within 0.08-0.52 %), the law 0.63-1.57.
@@ -59,7 +59,7 @@ def _tail(fit, model):
 
 def main(what="table"):          # pragma: no cover - a measurement, printed
     from impact.whatif.residual import family_tail, twist_rod
-    from impact.whatif.rod import TWIST_POINT_M, fit_rod
+    from impact.twist import TWIST_POINT_M, fit_rod
     rng = np.random.default_rng(0)
     for band, name, model, tw, true, (lam, theta, up) in cases():
         m, props = model.modal, model.properties

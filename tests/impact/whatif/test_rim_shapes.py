@@ -332,3 +332,29 @@ def test_whatif_says_where_its_estimates_do_not_hold(tmp_path, capsys):
                       "--add-mass", "0.005", "0.5", "-0.1", "-o", str(tmp_path / "wv.h5")])
     out = capsys.readouterr().out
     assert rc == 0 and "the asymptotic laws, since no rod could be fitted (it needs 2 or more twist modes" in out
+
+
+@pytest.mark.parametrize("layout, worst, median", [("sample", 0.16, 0.02), ("rim", 0.045, 0.02)])
+def test_the_fitted_rods_twist_carries_the_field_where_the_points_say_least(layout, worst, median):
+    """Rings at 0.93 and 0.97 of the head ellipse, all round: with the racket's properties the spline through
+    the head's points rests on the fitted rod's twist (impact.twist.twist_trend), and the first five modes are
+    within `worst` of their largest amplitude (measured 8.7-14.7 % on the sample campaigns' points, 1.5-3.8 %
+    around the rim), at least 2.5 times better than the polynomial twist trend on the sample points (35-47 %
+    there, beside the throat) -- and still exact at every measured point."""
+    for folder in wt.FOLDERS:
+        tr = wt.truth(folder)
+        model = wt.wide_model(folder, tr, layout)
+        m, props = model.modal, model.properties
+        rod, poly = shape_field(m, props), shape_field(m)
+        assert rod.twist is not None and poly.twist is None
+        np.testing.assert_allclose(rod(m.point_xy_m), m.mode_shape, atol=1e-9 * np.abs(m.mode_shape).max())
+        xc, a, b = props.head_center_from_butt_m, props.head_semi_axis_long_m, props.head_semi_axis_cross_m
+        t = np.linspace(0, 2 * np.pi, 73)[:-1]
+        ring = np.vstack([np.column_stack([xc + r * a * np.cos(t), r * b * np.sin(t)]) for r in (0.93, 0.97)])
+        truth = tr.mode_shapes(ring[:, 0], ring[:, 1])[:, tr.frequency_hz < wt.WIDE_BAND_HZ][:, :5]
+        scale = np.abs(m.mode_shape).max(axis=0)[:5]
+        err = (np.abs(rod(ring)[:, :5] - truth) / scale).max(axis=1)
+        old = (np.abs(poly(ring)[:, :5] - truth) / scale).max(axis=1)
+        assert err.max() < worst and np.median(err) < median, (folder, err.max(), np.median(err))
+        if layout == "sample":
+            assert old.max() > 2.5 * err.max(), (folder, old.max(), err.max())

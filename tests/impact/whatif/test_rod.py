@@ -1,4 +1,4 @@
-"""The free rod fitted to the identified twist modes (impact.whatif.rod).
+"""The free rod fitted to the identified twist modes (impact.twist).
 
 Truths: the uniform free-free rod (its elastic flexibility at the end, L / (3 GJ), in closed form), the
 finite differences of the fit's own residuals (its Jacobian), rods not of the fit's class (smooth j and
@@ -14,7 +14,7 @@ from scipy import linalg
 from tests.support import whatif_truth as wt
 
 from impact.shapes import shape_field
-from impact.whatif import rod as R
+from impact import twist as R
 from impact.whatif.residual import LAW_FACTOR, ROD_FACTOR, family_tail, residual_flexibility, twist_family, twist_rod
 from sample_data import beam_fe
 from sample_data import racket_truth as rt

@@ -1,4 +1,4 @@
-"""The twist of a racket above its identified band: a free rod fitted to its identified twist modes.
+"""The twist of a racket: a free rod fitted to its identified twist modes (above the band, between the points).
 
 Lead tape at 3 and 9 o'clock loads a twisting frame, and what a modal model leaves out there is the
 flexibility of its twist modes above the highest identified one (:mod:`impact.whatif.residual`).  An
@@ -6,13 +6,15 @@ asymptotic law read from 2-7 identified modes gets it within a factor 0.6-1.6 on
 racket's twist family interleaves head modes with shaft and handle modes.  A racket twists as a rod
 (w = y theta(x), docs/whatif.rst), so this module fits one: a free rod of rotary inertia j(x) [kg m]
 and torsional stiffness GJ(x) [N m^2] whose first modes are the identified twist modes, and takes
-its own modes above them as the left-out ones.
+its own modes above them as the left-out ones.  Its twist of the identified modes, theta_k(x), is
+also the trend the shape field rests on between and beyond the measured points (:class:`TwistTrend`,
+:func:`impact.shapes.shape_field`, docs/shapes.rst).
 
 Method
 ------
 log j and log GJ are piecewise linear between :data:`KNOTS` knots evenly spaced along the racket,
 the rod is :data:`N_ELEMENTS` linear finite elements (consistent mass), and the knot values are
-found by least squares (Levenberg-Marquardt, exact Jacobian from the eigen-derivatives, Notes) on
+found by least squares (:func:`levenberg_marquardt`, exact Jacobian from the eigen-derivatives, Notes) on
 
 * the identified twist frequencies, :data:`FREQUENCY_WEIGHT` log(omega_k / omega_k,id);
 * their mass-normalised shapes at the measured points off the long axis, y_p theta_k(x_p) - phi_pk,
@@ -50,12 +52,11 @@ L. Meirovitch, *Fundamentals of Vibrations*, McGraw-Hill (2001), ch. 8: the free
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, optimize
 
-from modalid.identify.threads import blas_threads
 
 #: knots of log j and log GJ, evenly spaced from the butt to the tip
 KNOTS = 11
@@ -79,6 +80,8 @@ ABANDON_MISFIT = 0.05
 MIN_MODES = 2
 #: measured points nearer the long axis than this say nothing of the twist [m]
 TWIST_POINT_M = 0.01
+#: model points within this of the long axis (|y|) say nothing about which family a mode is of [m]
+AXIS_M = 0.005
 
 
 @dataclass(frozen=True)
@@ -167,10 +170,62 @@ def rod_matrices(edges_m, inertia_kg_m, torsion_stiffness_n_m2):
     return K, M
 
 
+def general_eigh(K, M):
+    """(lambda ascending, V with V^T M V = I) of K v = lambda M v, K symmetric, M symmetric positive definite.
+
+    By the Cholesky factor M = L L^T: L^-1 K L^-T y = lambda y, v = L^-T y (NumPy only: a prediction that
+    needs the rod does not load scipy.linalg, a tenth of a second).
+    """
+    Li = np.linalg.inv(np.linalg.cholesky(M))
+    A = Li @ K @ Li.T
+    lam, y = np.linalg.eigh(0.5 * (A + A.T))
+    return lam, Li.T @ y
+
+
+def levenberg_marquardt(fun, jac, p0, max_evaluations, xtol=1e-6, ftol=1e-6):
+    """The parameters p minimising |fun(p)|^2 from p0 (Levenberg-Marquardt, Marquardt's scaling diag(J^T J)).
+
+    A step solves (J^T J + mu diag(J^T J)) dp = -J^T r (mu from 1e-4); a step that lowers the sum of squares
+    is taken and mu divided by 10, one that does not is refused and mu multiplied by 4.  It stops when a taken
+    step changes p by less than ``xtol`` (relative) or the sum by less than ``ftol`` (relative), or after
+    ``max_evaluations`` evaluations of ``fun`` (NumPy only, as :func:`general_eigh`).  (K. Levenberg, Q. Appl. Math. 2 (1944) 164-168; D. W. Marquardt, J. SIAM 11
+    (1963) 431-441.)
+    """
+    p = np.array(p0, float)
+    r = fun(p)
+    cost, mu, evaluations = float(r @ r), 1e-4, 1
+    J = jac(p)
+    while evaluations < max_evaluations:
+        A, g = J.T @ J, J.T @ r
+        d = np.diag(A).copy()
+        d[d <= 0] = 1.0
+        try:
+            step = np.linalg.solve(A + mu * np.diag(d), -g)
+        except np.linalg.LinAlgError:
+            mu *= 4.0
+            continue
+        trial = p + step
+        r_new = fun(trial)
+        evaluations += 1
+        new_cost = float(r_new @ r_new) if np.all(np.isfinite(r_new)) else np.inf
+        if new_cost < cost:
+            small = np.linalg.norm(step) <= xtol * (np.linalg.norm(p) + xtol)
+            flat = cost - new_cost <= ftol * cost
+            p, r, cost, mu = trial, r_new, new_cost, max(mu / 10.0, 1e-12)
+            if small or flat:
+                break
+            J = jac(p)
+        else:
+            mu *= 4.0
+            if mu > 1e12:
+                break
+    return p
+
+
 def rod_of(edges_m, inertia_kg_m, torsion_stiffness_n_m2) -> Rod:
     """The free rod of these element values and its elastic modes."""
     K, M = rod_matrices(edges_m, inertia_kg_m, torsion_stiffness_n_m2)
-    lam, vec = linalg.eigh(K, M)
+    lam, vec = general_eigh(K, M)
     return Rod(np.asarray(edges_m, float), np.asarray(inertia_kg_m, float),
                np.asarray(torsion_stiffness_n_m2, float), np.sqrt(np.clip(lam[1:], 0.0, None)), vec[:, 1:])
 
@@ -195,7 +250,7 @@ class _Problem:
             return self._at[2]
         j, gj = np.exp(self.A @ p[:KNOTS]), np.exp(self.A @ p[KNOTS:])
         K, M = rod_matrices(self.edges, j, gj)
-        lam, V = linalg.eigh(K, M)
+        lam, V = general_eigh(K, M)
         lam[0] = 0.0                                                     # the rigid rotation
         s = self.P @ V[:, 1:m + 1]
         sign = np.sign((s * self.phi[:, :m]).sum(axis=0))
@@ -272,10 +327,11 @@ def fit_rod(length_m, inertia_long_axis_kg_m2, omega_id, xy_m, phi) -> RodFit:
     prob = _Problem(length, inertia, omega_id, xy, phi)
     gj0 = inertia / length * (omega_id[0] * length / np.pi) ** 2         # the uniform rod of the first frequency
     p = np.concatenate([np.full(KNOTS, np.log(inertia / length)), np.full(KNOTS, np.log(gj0))])
-    with blas_threads(1):               # 61 x 61 eigenproblems: a threaded BLAS only waits on its threads
+    from threadpoolctl import threadpool_limits     # 61 x 61 eigenproblems: a threaded BLAS only waits on its
+    with threadpool_limits(limits=1, user_api="blas"):                                           # threads
         for m in range(1, n + 1):
-            p = optimize.least_squares(prob.residuals, p, jac=prob.jacobian, args=(m,), method="lm",
-                                       max_nfev=MAX_EVALUATIONS).x
+            p = levenberg_marquardt(lambda q: prob.residuals(q, m), lambda q: prob.jacobian(q, m), p,
+                                    MAX_EVALUATIONS)
             _, _, lam, _, _, _ = prob._solve(p, m)
             if np.max(np.abs(np.sqrt(np.maximum(lam[1:m + 1], 0.0)) / omega_id[:m] - 1)) > ABANDON_MISFIT:
                 break                   # the rod cannot follow these modes: no use fitting more of them
@@ -286,3 +342,100 @@ def fit_rod(length_m, inertia_long_axis_kg_m2, omega_id, xy_m, phi) -> RodFit:
     misfit = float(np.max(np.abs(rod.omega_rad_s[:n] / omega_id - 1)))
     shape = float(np.sqrt(np.mean((s - phi) ** 2)) / prob.scale)
     return RodFit(rod, n, misfit, shape)
+
+
+def twist_family(field, point_xy_m) -> np.ndarray:
+    """True for each mode whose shape is mostly odd across the long axis (a twist), (n_modes,) bool.
+
+    The field (:class:`impact.shapes.ShapeField`) at the model points off the axis, phi(x, y), and
+    at their mirror images, phi(x, -y): odd part phi(x, y) - phi(x, -y), even part the sum; a mode
+    is a twist when the odd part's energy is the larger.  Without points off the axis no mode is.
+    """
+    xy = np.asarray(point_xy_m, float).reshape(-1, 2)
+    off = xy[np.abs(xy[:, 1]) > AXIS_M]
+    if not len(off):
+        return np.zeros(field(xy[:1]).shape[1], bool)
+    a, b = field(off), field(off * np.array([1.0, -1.0]))
+    return ((a - b) ** 2).sum(axis=0) > ((a + b) ** 2).sum(axis=0)
+
+
+def twist_rod(modal, props, twist) -> RodFit | None:
+    """The rod fitted to a modal model's twist modes (:func:`fit_rod`), or None (the law) with
+    fewer than :data:`MIN_MODES` of them, fewer than two measured points off the long axis,
+    non-finite or nil shapes there, or two twist modes at one frequency.  Cached by the model's
+    content (a what-if builds its modification three times)."""
+    xy = np.asarray(modal.point_xy_m, float)
+    off = np.abs(xy[:, 1]) > TWIST_POINT_M
+    tw = np.asarray(twist, bool)
+    length, inertia = float(props.length_m), float(props.inertia_long_axis_kg_m2)
+    if tw.sum() < MIN_MODES or off.sum() < 2 or not (length > 0 and inertia > 0):
+        return None
+    omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)[tw]
+    phi = np.asarray(modal.mode_shape, float)[off][:, tw]
+    order = np.argsort(omega, kind="stable")
+    if not (np.all(np.isfinite(omega)) and np.all(omega > 0) and np.all(np.isfinite(phi)) and np.abs(phi).max() > 0):
+        return None
+    if np.any(np.diff(np.sort(omega)) <= 0):       # two twist modes at one frequency: no rod has them
+        return None
+    key = (length, inertia, omega[order].tobytes(), xy[off].tobytes(), phi[:, order].tobytes())
+    return _cached_rod(key, length, inertia, omega[order], xy[off], phi[:, order])
+
+
+_ROD_CACHE: dict = {}
+
+
+def _cached_rod(key, length, inertia, omega, xy, phi):
+    if key not in _ROD_CACHE:
+        if len(_ROD_CACHE) > 16:
+            _ROD_CACHE.clear()
+        _ROD_CACHE[key] = fit_rod(length, inertia, omega, xy, phi)
+    return _ROD_CACHE[key]
+
+
+@dataclass(frozen=True, eq=False)
+class TwistTrend:
+    """The fitted rod's twist of a modal model's twist modes, as a trend of the shape field
+    (:class:`impact.shapes.ShapeField`): w = y theta_k(x) for each twist mode k (the rod's mode of the same
+    order, its sign the measured shape's), nil for the other modes.  Called with x (n,) [m] it gives
+    theta (n, n_modes * repeat) [1/(sqrt(kg) m)]; ``repeat`` for a stack of replicas of the modes.
+
+    Attributes
+    ----------
+    fit : RodFit
+    columns : ndarray of int (n_twist,)   the model's columns of the twist modes, in the rod's order
+    signs : ndarray (n_twist,)            +-1: the rod's mode's sign against the measured shape
+    n_modes : int
+    repeat : int
+    """
+
+    fit: RodFit
+    columns: np.ndarray
+    signs: np.ndarray
+    n_modes: int
+    repeat: int = 1
+
+    def __call__(self, x_m) -> np.ndarray:
+        x = np.asarray(x_m, float).reshape(-1)
+        out = np.zeros((x.size, self.n_modes))
+        out[:, self.columns] = self.fit.rod.twist(x, slice(0, self.columns.size)) * self.signs
+        return np.tile(out, (1, self.repeat)) if self.repeat > 1 else out
+
+    def tiled(self, repeat) -> "TwistTrend":
+        """The same trend for ``repeat`` stacked copies of the modes."""
+        return dataclasses.replace(self, repeat=int(repeat))
+
+
+def twist_trend(modal, props, field) -> TwistTrend | None:
+    """The fitted rod's twist (:func:`twist_rod`) of a modal model as the shape field's trend, or None where no rod
+    fits.  ``field``: the model's field without it (for the sort into families, :func:`twist_family`)."""
+    tw = twist_family(field, modal.point_xy_m)
+    fit = twist_rod(modal, props, tw)
+    if fit is None or not fit.ok:
+        return None
+    f = np.asarray(modal.natural_frequency_hz, float)
+    cols = np.flatnonzero(tw)[np.argsort(f[tw], kind="stable")]
+    xy = np.asarray(modal.point_xy_m, float)
+    off = np.abs(xy[:, 1]) > TWIST_POINT_M
+    w = fit.rod.twist(xy[off, 0], slice(0, cols.size)) * xy[off, 1:2]
+    signs = np.where((w * np.asarray(modal.mode_shape, float)[off][:, cols]).sum(axis=0) < 0, -1.0, 1.0)
+    return TwistTrend(fit, cols, signs, int(modal.n_modes))
