@@ -477,7 +477,7 @@ class ShapeField:
         on, or None (the polynomial twist trend: module doc)."""
         if self._pending is not None:
             pending, self._pending = self._pending, None
-            trend = pending if hasattr(pending, "columns") else pending(self)
+            trend = pending(self) if isinstance(pending, _Fitted) else pending
             if trend is not None:
                 # the rod's twist y theta(x) is the trend, the spline interpolates what is left (module doc)
                 xy, phi = self._xy[self._head], self.used_shape[self._head]
@@ -548,15 +548,31 @@ def shape_field(modal, props=None) -> ShapeField:
     extras = modal.extras or {}
     par = extras.get(PARITY_EXTRA)
     parity = None if par is None else np.asarray(par[0])
-    trend = extras.get(TWIST_EXTRA)
-    if trend is None and props is not None and modal.n_modes:
-        def trend(field):                       # fitted when the field is first wanted beyond the face points
-            from impact.twist import twist_trend
-            return twist_trend(modal, props, field)
+    trend = None
+    if TWIST_EXTRA in extras:                   # a replica: the nominal field's (an empty table: none)
+        from impact.twist import TwistTrend
+        trend = TwistTrend.from_table(extras[TWIST_EXTRA][0])
+    elif props is not None and modal.n_modes:
+        trend = _Fitted(modal, props)           # fitted when the field is first wanted beyond the face points
     return ShapeField(modal.point_xy_m, modal.mode_shape, modal.face_mask, parity=parity, twist=trend)
 
 
-#: the extra of a replica's /modal that carries its nominal modes' twist trend (in memory only)
+class _Fitted:
+    """The fitted rod's twist of a modal model, to be made from its field (:func:`impact.twist.twist_trend`)."""
+
+    def __init__(self, modal, props):
+        self.modal, self.props = modal, props
+
+    def __call__(self, field):
+        from impact.twist import twist_trend
+        try:
+            return twist_trend(self.modal, self.props, field)
+        except (ValueError, np.linalg.LinAlgError):    # no rod to be had: the polynomial twist trend
+            return None
+
+
+#: the extra of a replica's /modal that carries its nominal field's fitted-rod twist, as
+#: impact.twist.TwistTrend.table() (an empty array: the nominal field has none)
 TWIST_EXTRA = "twist_trend"
 
 

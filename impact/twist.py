@@ -199,15 +199,15 @@ def levenberg_marquardt(fun, jac, p0, max_evaluations, xtol=1e-6, ftol=1e-6):
         A, g = J.T @ J, J.T @ r
         d = np.diag(A).copy()
         d[d <= 0] = 1.0
+        evaluations += 1
         try:
             step = np.linalg.solve(A + mu * np.diag(d), -g)
-        except np.linalg.LinAlgError:
-            mu *= 4.0
-            continue
-        trial = p + step
-        r_new = fun(trial)
-        evaluations += 1
-        new_cost = float(r_new @ r_new) if np.all(np.isfinite(r_new)) else np.inf
+            trial = p + step
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                r_new = fun(trial)
+            new_cost = float(r_new @ r_new) if np.all(np.isfinite(r_new)) else np.inf
+        except np.linalg.LinAlgError:     # a step so long that the rod's mass matrix is no longer positive
+            new_cost = np.inf
         if new_cost < cost:
             small = np.linalg.norm(step) <= xtol * (np.linalg.norm(p) + xtol)
             flat = cost - new_cost <= ftol * cost
@@ -397,32 +397,38 @@ class TwistTrend:
     """The fitted rod's twist of a modal model's twist modes, as a trend of the shape field
     (:class:`impact.shapes.ShapeField`): w = y theta_k(x) for each twist mode k (the rod's mode of the same
     order, its sign the measured shape's), nil for the other modes.  Called with x (n,) [m] it gives
-    theta (n, n_modes * repeat) [1/(sqrt(kg) m)]; ``repeat`` for a stack of replicas of the modes.
+    theta (n, n_modes * repeat) [1/(sqrt(kg) m)], linear between the rod's nodes; ``repeat`` for a stack
+    of replicas of the modes.
 
     Attributes
     ----------
-    fit : RodFit
-    columns : ndarray of int (n_twist,)   the model's columns of the twist modes, in the rod's order
-    signs : ndarray (n_twist,)            +-1: the rod's mode's sign against the measured shape
-    n_modes : int
+    nodes_m : ndarray (n_nodes,)             the rod's nodes along x [m]
+    theta : ndarray (n_nodes, n_modes)       each mode's twist at them (zero columns: not twist)
     repeat : int
     """
 
-    fit: RodFit
-    columns: np.ndarray
-    signs: np.ndarray
-    n_modes: int
+    nodes_m: np.ndarray
+    theta: np.ndarray
     repeat: int = 1
 
     def __call__(self, x_m) -> np.ndarray:
-        x = np.asarray(x_m, float).reshape(-1)
-        out = np.zeros((x.size, self.n_modes))
-        out[:, self.columns] = self.fit.rod.twist(x, slice(0, self.columns.size)) * self.signs
+        out = _interpolation(self.nodes_m, x_m) @ self.theta
         return np.tile(out, (1, self.repeat)) if self.repeat > 1 else out
 
     def tiled(self, repeat) -> "TwistTrend":
         """The same trend for ``repeat`` stacked copies of the modes."""
         return dataclasses.replace(self, repeat=int(repeat))
+
+    def table(self) -> np.ndarray:
+        """(n_nodes, 1 + n_modes): the nodes, then theta -- the form a replica's /modal extra carries
+        (:data:`impact.shapes.TWIST_EXTRA`)."""
+        return np.column_stack([self.nodes_m, self.theta])
+
+    @classmethod
+    def from_table(cls, table) -> "TwistTrend | None":
+        """The trend of :meth:`table`; None for an empty table (the nominal field has no rod)."""
+        t = np.asarray(table, float)
+        return None if t.size == 0 else cls(t[:, 0].copy(), t[:, 1:].copy())
 
 
 def twist_trend(modal, props, field) -> TwistTrend | None:
@@ -438,4 +444,6 @@ def twist_trend(modal, props, field) -> TwistTrend | None:
     off = np.abs(xy[:, 1]) > TWIST_POINT_M
     w = fit.rod.twist(xy[off, 0], slice(0, cols.size)) * xy[off, 1:2]
     signs = np.where((w * np.asarray(modal.mode_shape, float)[off][:, cols]).sum(axis=0) < 0, -1.0, 1.0)
-    return TwistTrend(fit, cols, signs, int(modal.n_modes))
+    theta = np.zeros((fit.rod.edges_m.size, int(modal.n_modes)))
+    theta[:, cols] = fit.rod.theta[:, :cols.size] * signs
+    return TwistTrend(fit.rod.edges_m.copy(), theta)

@@ -147,8 +147,9 @@ def _replica_modal(model, inputs: ReplicaInputs, r: int):
     # the replica's shape field takes the nominal modes' parities (impact.mirror; impact.shapes.shape_field)
     par = inputs.mode_parity
     extras = dict(m.extras) if par is None else {**m.extras, PARITY_EXTRA: (np.asarray(par, int), "1")}
-    if inputs.twist_trend is not None:                   # and the nominal field's fitted-rod twist
-        extras[TWIST_EXTRA] = inputs.twist_trend
+    # and the nominal field's fitted-rod twist, or its having none (no replica fits a rod of its own)
+    trend = inputs.twist_trend
+    extras[TWIST_EXTRA] = (np.zeros(0) if trend is None else trend.table(), "1/(sqrt(kg) m)")
     return dataclasses.replace(m, natural_frequency_hz=inputs.frequency_hz[r],
                                damping_ratio=inputs.damping_ratio[r], mode_shape=inputs.mode_shape[r], extras=extras)
 

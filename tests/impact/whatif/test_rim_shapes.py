@@ -358,3 +358,47 @@ def test_the_fitted_rods_twist_carries_the_field_where_the_points_say_least(layo
         assert err.max() < worst and np.median(err) < median, (folder, err.max(), np.median(err))
         if layout == "sample":
             assert old.max() > 2.5 * err.max(), (folder, old.max(), err.max())
+
+
+def test_the_replicas_rest_on_the_nominal_rod():
+    """Bootstrap replicas take the nominal field's fitted-rod twist: carried as a table in each replica's /modal
+    extra (a ModalModel extra is an array and its unit) and tiled over the stacked replicas, so that replicas equal
+    to the nominal predict the nominal near the rim, stacked and one by one; with no rod for the nominal, none for
+    the replicas (an empty table: no replica fits a rod of its own)."""
+    from impact.analysis.uncertainty import predict_replicas, replica_inputs, replica_model
+    from impact.chain import predict
+    from modalid.data.replicas import ModalReplicas
+    from modalid.stringbed.default import default_stringbed
+    tr = wt.truth("is10")
+    model = wt.wide_model("is10", tr, "sample", band_hz=1400.0)
+    m, R = model.modal, 3
+    reps = ModalReplicas(np.repeat(m.natural_frequency_hz[None], R, 0), np.repeat(m.damping_ratio[None], R, 0),
+                         np.repeat(np.asarray(m.mode_shape)[None], R, 0), np.ones((R, m.n_modes), bool),
+                         np.ones((R, m.n_modes)), m.natural_frequency_hz, m.damping_ratio)
+    model = model.replace(stringbed=default_stringbed(), modal_replicas=reps)
+    inputs = replica_inputs(model)
+    nominal = shape_field(m, model.properties)
+    assert nominal.twist is not None and inputs.twist_trend is not None
+    np.testing.assert_array_equal(inputs.twist_trend.table(), nominal.twist.table())
+    one = replica_model(model, inputs, 1)
+    field = shape_field(one.modal, one.properties)
+    xc, a, b = model.properties.head_center_from_butt_m, model.properties.head_semi_axis_long_m, model.properties.head_semi_axis_cross_m
+    ring = np.array([[xc + 0.95 * a * np.cos(t), 0.95 * b * np.sin(t)] for t in np.radians([100.0, 150.0, 210.0])])
+    np.testing.assert_allclose(field(ring), nominal(ring), rtol=1e-12, atol=1e-12 * np.abs(m.mode_shape).max())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)                 # beside the throat: flagged, 55 mm off
+        e_nominal = predict(model.replace(modal_replicas=None), ring).columns["rebound_power"]
+        for per in (False, True):
+            rp = predict_replicas(model, ring, per_replica=per, shape_interpolation=False)
+            np.testing.assert_allclose(rp.columns["rebound_power"], np.broadcast_to(e_nominal, (R, len(ring))),
+                                       rtol=1e-9)
+    # no rod for the nominal (one twist mode): an empty table, and the replicas' fields take none
+    wood = wt.identified_model("wood").replace(stringbed=default_stringbed())
+    w = wood.modal
+    wreps = ModalReplicas(np.repeat(w.natural_frequency_hz[None], 2, 0), np.repeat(w.damping_ratio[None], 2, 0),
+                          np.repeat(np.asarray(w.mode_shape)[None], 2, 0), np.ones((2, w.n_modes), bool),
+                          np.ones((2, w.n_modes)), w.natural_frequency_hz, w.damping_ratio)
+    wood = wood.replace(modal_replicas=wreps)
+    winputs = replica_inputs(wood)
+    assert winputs.twist_trend is None
+    assert shape_field(replica_model(wood, winputs, 0).modal, wood.properties).twist is None

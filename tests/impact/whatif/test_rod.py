@@ -205,3 +205,32 @@ def test_the_rods_matrices_and_interpolation_are_the_fe_truths():
     x = rng.uniform(0.0, L_M, 50)
     np.testing.assert_allclose(R._interpolation(edges, x) @ vec, beam_fe.linear_interp(edges, vec, x), rtol=1e-12,
                                atol=1e-14)
+
+
+def test_the_fit_survives_what_no_rod_can_be():
+    """Four twist frequencies within 2 Hz of each other (random shapes, a reviewer's seeded search): a long step
+    of the fit made the rod's mass matrix indefinite and raised LinAlgError; such a step is refused, and the fit
+    ends refused, with a finite answer.  Likewise a 50 m 'racket'."""
+    rng = np.random.default_rng(1)
+    for trial in range(34):                       # the draws of the search, up to its failing case (trial 33)
+        n, npts = int(rng.integers(1, 9)), int(rng.integers(2, 30))
+        length, inertia = float(rng.choice([0.3, 0.686, 2.0, 50.0])), float(10 ** rng.uniform(-6, -1))
+        kind = trial % 4
+        if kind == 0:
+            f = np.unique(np.sort(10 ** rng.uniform(1, 4.5, n)))
+        elif kind == 1:
+            f = 200 + np.cumsum(10 ** rng.uniform(-3, 0, n))
+        elif kind == 2:
+            f = np.unique(np.sort(10 ** rng.uniform(0, 6, n)))
+        else:
+            f = 100 * np.arange(1, n + 1) ** 2.0
+        x = rng.uniform(-0.2 * length, 1.2 * length, npts) if kind != 3 else np.full(npts, 0.5 * length)
+        y = rng.choice([-1, 1], npts) * rng.uniform(0.011, 0.15, npts)
+        phi = rng.normal(size=(npts, f.size)) * 10 ** rng.uniform(-3, 3)
+    assert np.ptp(f) < 2.0 and f.size == 4
+    fit = R.fit_rod(length, inertia, 2 * np.pi * f, np.column_stack([x, y]), phi)
+    assert not fit.ok and np.all(np.isfinite(fit.rod.omega_rad_s))
+    rod = _heavy_head()
+    xy, phi = _data(rod, 3, np.random.default_rng(2))
+    fit = R.fit_rod(50.0, 1e-3, rod.omega_rad_s[:3], xy, phi)
+    assert np.all(np.isfinite(fit.rod.omega_rad_s)) and np.isfinite(fit.frequency_misfit)
