@@ -77,6 +77,7 @@ import numpy as np
 from scipy import special
 
 from impact.twist import RodFit, twist_family, twist_rod  # noqa: F401  (twist_family, twist_rod: re-exported)
+
 #: the law's tail is taken good within this factor either way (0.6-1.9 of the FE truths', module doc)
 LAW_FACTOR = 2.0
 #: the fitted rod's within this: 0.88-1.25 of the FE truths' at the head's centre with exact data
@@ -148,7 +149,8 @@ class Residual:
         left-out modes' frequencies (scaling it by factor ** 2k instead, a frequency error, gives truncation
         estimates 3-20 % larger on the tests' rackets; both cover the true error there)."""
         parts = [(t.factor ** k, t) for t in (self.twist, self.bend)]
-        return tuple(sum(f * getattr(t, name) for f, t in parts) for name in ("masses_m_per_n", "points_m_per_n", "second_order_m_s2_per_n"))
+        names = ("masses_m_per_n", "points_m_per_n", "second_order_m_s2_per_n")
+        return tuple(sum(f * getattr(t, name) for f, t in parts) for name in names)
 
 
 def residual_flexibility(field, point_xy_m, omega, mass_xy_m, *, twist=None, rod=None) -> Residual:

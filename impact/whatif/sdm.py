@@ -245,16 +245,10 @@ def modify(modal, props, masses, *, warn=True, residual=True) -> Modification:
     omega = 2 * np.pi * np.asarray(modal.natural_frequency_hz, float)
     tail = estimate_residual(field, modal, props, xy) if residual else None
     # the estimate, and each family's tail divided and multiplied by its factor (the truncation error)
-    solved = []
-    for k in (0, -1, 1):
-        psi, at_points, stiffness, pseudo_mass = modification_basis(modal, props, xy, phi_m, residual=tail,
-                                                                    mass_kg=mk, field=field, scale=k)
-        solved.append(_solve(psi, mk, omega, n, stiffness, pseudo_mass))
-        if k == 0:
-            psi0, at_points0 = psi, at_points
-        if tail is None:
-            break
-    psi, at_points = psi0, at_points0
+    bases = [modification_basis(modal, props, xy, phi_m, residual=tail, mass_kg=mk, field=field, scale=k)
+             for k in ((0, -1, 1) if tail is not None else (0,))]
+    solved = [_solve(b_psi, mk, omega, n, stiffness, own) for b_psi, _, stiffness, own in bases]
+    psi, at_points = bases[0][:2]
     omega_new, vec = solved[0]
     damping = np.concatenate([np.zeros(N_RIGID), 2 * np.asarray(modal.damping_ratio, float) * omega,
                               np.zeros(psi.shape[1] - N_RIGID - n)])
@@ -321,7 +315,8 @@ def modification_basis(modal, props, xy_m, phi_at_masses=None, *, residual=True,
     if residual is True:
         residual = estimate_residual(field, modal, props, xy)
     if residual is None or residual is False:
-        r_mm, r_pm, r_2 = np.zeros((len(xy), len(xy))), np.zeros((len(modal.point_xy_m), len(xy))), np.zeros((len(xy),) * 2)
+        r_mm = r_2 = np.zeros((len(xy), len(xy)))
+        r_pm = np.zeros((len(modal.point_xy_m), len(xy)))
     else:
         r_mm, r_pm, r_2 = residual.scaled(scale)
     s, vecs = np.linalg.eigh(0.5 * (r_mm + r_mm.T))
